@@ -1,0 +1,87 @@
+"""Benchmark: 3D Lobovsky dam break with ≥ 100 000 fluid particles, h = 2 dp.
+
+Prints fluid particle-steps per second (one step = one full symplectic step: two interactions)
+on 1 and 2 threads, each in its own process (NUMBA_NUM_THREADS is read at numba import), and
+the time split between the parts of a step.
+
+    .venv/bin/python benchmarks/bench_sph_dambreak.py [--dp 0.006] [--steps 10] [--threads 1 2]
+"""
+
+import argparse
+import json
+import os
+import subprocess
+import sys
+import time
+
+
+def worker(dp, steps, warmup, boundary):
+    import numpy as np
+
+    from sphidem.sph import dam_break_case
+    from sphidem.sph import integrator
+    from sphidem.sph.neighbours import build_cell_list
+
+    case = dam_break_case(dp, boundary=boundary)
+    s = case.system
+    for _ in range(warmup):
+        s.step()
+    # where the time goes: wrap the parts of one force evaluation
+    timers = {"cell_lists": 0.0, "mdbc": 0.0, "pressure": 0.0, "fluid_pass": 0.0,
+              "boundary_pass": 0.0}
+
+    def timed(name, fn):
+        def wrapper(*a, **k):
+            t0 = time.perf_counter()
+            r = fn(*a, **k)
+            timers[name] += time.perf_counter() - t0
+            return r
+        return wrapper
+
+    import sphidem.sph.system as system_mod
+    system_mod.build_cell_list = timed("cell_lists", build_cell_list)
+    s._mdbc = timed("mdbc", s._mdbc)
+    s._pressure = timed("pressure", s._pressure)
+    s._fluid_pass = timed("fluid_pass", s._fluid_pass)
+    s._bpass = timed("boundary_pass", s._bpass)
+    t0 = time.perf_counter()
+    for _ in range(steps):
+        s.step()
+    wall = time.perf_counter() - t0
+    timers["other (updates, dt, resort, NaN check)"] = wall - sum(timers.values())
+    import numba
+    print(json.dumps({"threads": numba.get_num_threads(), "n_fluid": s.n_fluid,
+                      "n_boundary": s.n_bound, "steps": steps, "wall_s": wall,
+                      "particle_steps_per_s": s.n_fluid * steps / wall,
+                      "split_s": timers, "boundary": boundary, "dp": dp,
+                      "max_v": float(np.abs(s.fluid_v).max())}))
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__)
+    ap.add_argument("--dp", type=float, default=0.006)
+    ap.add_argument("--steps", type=int, default=10)
+    ap.add_argument("--warmup", type=int, default=3)
+    ap.add_argument("--threads", type=int, nargs="+", default=[1, 2])
+    ap.add_argument("--boundary", default="dbc")
+    ap.add_argument("--worker", action="store_true")
+    a = ap.parse_args()
+    if a.worker:
+        worker(a.dp, a.steps, a.warmup, a.boundary)
+        return
+    for nt in a.threads:
+        env = dict(os.environ, NUMBA_NUM_THREADS=str(nt))
+        out = subprocess.run([sys.executable, __file__, "--worker", "--dp", str(a.dp),
+                              "--steps", str(a.steps), "--warmup", str(a.warmup),
+                              "--boundary", a.boundary],
+                             env=env, capture_output=True, text=True, check=True)
+        r = json.loads(out.stdout.strip().splitlines()[-1])
+        print(f"threads={r['threads']} boundary={r['boundary']} dp={r['dp']} "
+              f"fluid={r['n_fluid']} boundary_particles={r['n_boundary']} steps={r['steps']} "
+              f"wall={r['wall_s']:.2f}s particle-steps/s={r['particle_steps_per_s']:.3e}")
+        for k, v in r["split_s"].items():
+            print(f"    {k:40s} {v:8.3f} s  {100 * v / r['wall_s']:5.1f} %")
+
+
+if __name__ == "__main__":
+    main()

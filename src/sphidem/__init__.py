@@ -1,0 +1,7 @@
+"""sphidem: weakly compressible SPH coupled two-way with an image-based level-set DEM.
+
+Grains come from 3D images (CT scans, labelled volumes, binary masks), triangle meshes or
+analytic shapes; see ``sphidem.grains``. SI units throughout, z up.
+"""
+
+__version__ = "0.1.0"

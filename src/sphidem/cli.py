@@ -1,0 +1,140 @@
+"""The ``sphidem`` command line (DESIGN §9).
+
+Bad input raises :class:`sphidem.errors.InputError` anywhere below; :func:`main` prints it as
+one line on stderr and exits with status 2, without a traceback.
+"""
+
+from __future__ import annotations
+
+import json
+import logging
+import sys
+from pathlib import Path
+from typing import Optional
+
+import typer
+
+from .errors import InputError
+
+app = typer.Typer(add_completion=False, pretty_exceptions_enable=False, no_args_is_help=True,
+                  help="SPH fluid coupled with image-based DEM grains from CT scans.")
+grain_app = typer.Typer(no_args_is_help=True, help="Grains from images, meshes and shapes.")
+app.add_typer(grain_app, name="grain")
+
+log = logging.getLogger("sphidem")
+
+
+def _setup_logging(quiet: bool = False) -> None:
+    logging.basicConfig(level=logging.WARNING if quiet else logging.INFO, stream=sys.stderr,
+                        format="sphidem: %(message)s", force=True)
+
+
+def _parse_shape(text: Optional[str]):
+    if text is None:
+        return None
+    try:
+        shape = tuple(int(x) for x in text.split(","))
+    except ValueError:
+        raise InputError("--shape", f"expected three integers NX,NY,NZ, got '{text}'") from None
+    return shape
+
+
+@grain_app.command("inspect")
+def grain_inspect(
+    image: str = typer.Argument(..., help="Image file (.npy, .tif/.tiff, .raw, .nrrd) or 'ct-sample'."),
+    voxel_size: float = typer.Option(None, "--voxel-size", help="Voxel size, m (default 1e-4 for ct-sample, required otherwise)."),
+    density: float = typer.Option(1000.0, "--density", help="Grain density, kg/m³."),
+    label: Optional[int] = typer.Option(None, "--label", help="Only this label (default: every grain)."),
+    as_json: bool = typer.Option(False, "--json", help="Print JSON (a list when several grains)."),
+    plot: Optional[Path] = typer.Option(None, "--plot", help="Draw the grain surface with its nodes into this PNG."),
+    table: Optional[Path] = typer.Option(None, "--table", help="Also write one CSV row per grain here."),
+    kind: str = typer.Option("auto", "--kind", help="auto | binary | labels | greyscale."),
+    shape: Optional[str] = typer.Option(None, "--shape", help="Raw files: NX,NY,NZ."),
+    dtype: Optional[str] = typer.Option(None, "--dtype", help="Raw files: numpy dtype, e.g. uint8."),
+    sigma: float = typer.Option(None, "--sigma", help="Gaussian smoothing of the level set, voxels (default 1.0)."),
+    node_spacing: Optional[float] = typer.Option(None, "--node-spacing", help="Minimum node spacing, voxels (default 1)."),
+    quiet: bool = typer.Option(False, "--quiet", "-q", help="No progress notes on stderr."),
+):
+    """Mass properties, principal frame and surface nodes of the grains of an image."""
+    from .grains import library
+    from .grains.grain_shape import DEFAULT_SIGMA
+    from .grains.report import format_record, inspect_record, plot_grain, plot_library, write_table
+
+    _setup_logging(quiet or as_json)
+    sigma = DEFAULT_SIGMA if sigma is None else sigma
+    if sigma < 0:
+        raise InputError("--sigma", f"must be >= 0 voxels, got {sigma}")
+    if node_spacing is not None and node_spacing <= 0:
+        raise InputError("--node-spacing", f"must be > 0 voxels, got {node_spacing}")
+    if image == "ct-sample":
+        vs = library.check_voxel_size(library.CT_SAMPLE_VOXEL_SIZE if voxel_size is None else voxel_size,
+                                      "ct-sample")
+        seg = library.ct_sample_segmentation()
+        grains = library.build_grains(seg, "ct-sample", vs, density, label, sigma, node_spacing)
+        source_image = library.read_image(library.ct_sample_path())
+    else:
+        if voxel_size is None:
+            raise InputError(image, "the voxel size is not known: give --voxel-size in metres", field="voxel_size")
+        seg, grains = library.grains_from_image(image, voxel_size, density, label, kind, _parse_shape(shape),
+                                                dtype, sigma, node_spacing)
+        source_image = None
+    records = [inspect_record(g.shape, g.label) for g in grains]
+    if len(records) == 1 and seg.kind == "binary":
+        records[0].pop("label", None)
+    if as_json:
+        print(json.dumps(records[0] if len(records) == 1 else records, indent=2))
+    else:
+        print("\n".join(format_record(r) for r in records))
+    if table is not None:
+        write_table(records, table)
+    if plot is not None:
+        if len(grains) == 1:
+            plot_grain(grains[0].shape, plot)
+        else:
+            mid = seg.labels.shape[2] // 2
+            img = source_image[:, :, mid] if source_image is not None else seg.labels[:, :, mid]
+            plot_library([g.shape for g in grains], [g.label for g in grains], plot, img,
+                         seg.labels[:, :, mid], f"{image}: {len(grains)} grains")
+        log.info("picture written to %s", plot)
+
+
+@app.command("demo")
+def demo(out: Path = typer.Option(Path("runs/demo"), "--out", help="Output directory.")):
+    """The built-in default job: the grains of the shipped CT sample, as a table and a picture.
+
+    (Becomes the coupled dam-break demo once the fluid coupling lands.)
+    """
+    from .grains import library
+    from .grains.report import inspect_record, plot_library, write_table
+
+    _setup_logging()
+    seg = library.ct_sample_segmentation()
+    grains = library.ct_sample()
+    records = [inspect_record(g.shape, g.label) for g in grains]
+    out.mkdir(parents=True, exist_ok=True)
+    write_table(records, out / "grains.csv")
+    image = library.read_image(library.ct_sample_path())
+    mid = image.shape[2] // 2
+    plot_library([g.shape for g in grains], [g.label for g in grains], out / "grains.png",
+                 image[:, :, mid], seg.labels[:, :, mid],
+                 f"CT sample: {len(grains)} whole grains (voxel size {library.CT_SAMPLE_VOXEL_SIZE:g} m)")
+    req = [r["equivalent_radius"] for r in records]
+    (out / "summary.json").write_text(json.dumps({
+        "status": "completed", "grains": len(records), "segmentation": seg.notes,
+        "equivalent_radius_median": float(sorted(req)[len(req) // 2]),
+        "nodes_total": int(sum(r["node_count"] for r in records)),
+    }, indent=2))
+    log.info("%d grains: table %s, picture %s", len(records), out / "grains.csv", out / "grains.png")
+
+
+def main(argv=None) -> None:
+    """Entry point: run the app, turning bad input into one line and exit status 2."""
+    try:
+        app(args=argv, standalone_mode=True)
+    except InputError as exc:
+        print(f"sphidem: error: {exc}", file=sys.stderr)
+        sys.exit(2)
+
+
+if __name__ == "__main__":
+    main()

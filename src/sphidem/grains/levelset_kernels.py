@@ -1,0 +1,116 @@
+"""Trilinear level set φ and the analytic gradient of the trilinear interpolant (numba).
+
+A level set is a regular grid ``phi[i, j, k]`` of signed distances (φ > 0 inside) at the grid
+points ``origin + (i, j, k)·spacing`` of the grain's principal frame. Between grid points
+
+    φ(x) = Σ_corners c_abc · w_a(fx) w_b(fy) w_c(fz),   w_0(f) = 1 − f, w_1(f) = f,
+
+and ∇φ is the exact derivative of that polynomial (piecewise, continuous in φ, not in ∇φ).
+Outside the grid, φ is the value at the nearest grid point minus the distance to the grid box
+(a lower bound of the true value, so a point off the grid never counts as an overlap).
+
+``phi_grad`` is plain scalar code: the same source can be compiled for a GPU device function.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numba
+import numpy as np
+
+from ..precision import JIT, JIT_PARALLEL
+
+
+@numba.njit(**JIT)
+def phi_grad(phi, ox, oy, oz, inv_h, x, y, z):
+    """φ and ∇φ at the body-frame point (x, y, z): returns (φ, gx, gy, gz)."""
+    nx, ny, nz = phi.shape
+    u = (x - ox) * inv_h
+    v = (y - oy) * inv_h
+    w = (z - oz) * inv_h
+    # clamp into the grid box; the clamped-off part is the distance outside (grid units)
+    uc = min(max(u, 0.0), nx - 1.0)
+    vc = min(max(v, 0.0), ny - 1.0)
+    wc = min(max(w, 0.0), nz - 1.0)
+    i = min(int(uc), nx - 2)
+    j = min(int(vc), ny - 2)
+    k = min(int(wc), nz - 2)
+    fx = uc - i
+    fy = vc - j
+    fz = wc - k
+    # flat indexing of the C-ordered grid: the eight corners of the cell
+    sx = ny * nz
+    base = i * sx + j * nz + k
+    flat = phi.ravel()
+    c000 = flat[base]
+    c001 = flat[base + 1]
+    c010 = flat[base + nz]
+    c011 = flat[base + nz + 1]
+    c100 = flat[base + sx]
+    c101 = flat[base + sx + 1]
+    c110 = flat[base + sx + nz]
+    c111 = flat[base + sx + nz + 1]
+    # interpolate along x, then y, then z
+    c00 = c000 + fx * (c100 - c000)
+    c10 = c010 + fx * (c110 - c010)
+    c01 = c001 + fx * (c101 - c001)
+    c11 = c011 + fx * (c111 - c011)
+    c0 = c00 + fy * (c10 - c00)
+    c1 = c01 + fy * (c11 - c01)
+    value = c0 + fz * (c1 - c0)
+    gz = (c1 - c0) * inv_h
+    gy = ((c10 - c00) * (1.0 - fz) + (c11 - c01) * fz) * inv_h
+    d00 = c100 - c000
+    d10 = c110 - c010
+    d01 = c101 - c001
+    d11 = c111 - c011
+    gx = ((d00 + fy * (d10 - d00)) * (1.0 - fz) + (d01 + fy * (d11 - d01)) * fz) * inv_h
+    du = u - uc
+    dv = v - vc
+    dw = w - wc
+    outside = du * du + dv * dv + dw * dw
+    if outside > 0.0:
+        value -= math.sqrt(outside) / inv_h
+    return value, gx, gy, gz
+
+
+@numba.njit(**JIT_PARALLEL)
+def eval_points(phi, origin, inv_h, points, out_phi, out_grad):
+    """φ and ∇φ at many body-frame points (n, 3) → out_phi (n,), out_grad (n, 3)."""
+    for p in numba.prange(points.shape[0]):
+        value, gx, gy, gz = phi_grad(phi, origin[0], origin[1], origin[2], inv_h,
+                                     points[p, 0], points[p, 1], points[p, 2])
+        out_phi[p] = value
+        out_grad[p, 0] = gx
+        out_grad[p, 1] = gy
+        out_grad[p, 2] = gz
+
+
+@numba.njit(**JIT_PARALLEL)
+def eval_transformed(phi, origin, inv_h, rot, shift, points, out_phi, out_grad):
+    """φ, ∇φ (body frame) at points given in another frame: x_body = rot·x + shift.
+
+    The body is written inline in the prange loop so that LLVM can vectorise it.
+    """
+    for p in numba.prange(points.shape[0]):
+        x = points[p, 0]
+        y = points[p, 1]
+        z = points[p, 2]
+        bx = rot[0, 0] * x + rot[0, 1] * y + rot[0, 2] * z + shift[0]
+        by = rot[1, 0] * x + rot[1, 1] * y + rot[1, 2] * z + shift[1]
+        bz = rot[2, 0] * x + rot[2, 1] * y + rot[2, 2] * z + shift[2]
+        value, gx, gy, gz = phi_grad(phi, origin[0], origin[1], origin[2], inv_h, bx, by, bz)
+        out_phi[p] = value
+        out_grad[p, 0] = gx
+        out_grad[p, 1] = gy
+        out_grad[p, 2] = gz
+
+
+def evaluate(phi: np.ndarray, origin: np.ndarray, spacing: float, points: np.ndarray):
+    """φ (n,) and ∇φ (n, 3) at body-frame points (n, 3) — convenience wrapper."""
+    points = np.ascontiguousarray(points, dtype=phi.dtype).reshape(-1, 3)
+    out_phi = np.empty(points.shape[0], dtype=phi.dtype)
+    out_grad = np.empty((points.shape[0], 3), dtype=phi.dtype)
+    eval_points(phi, np.asarray(origin, dtype=phi.dtype), 1.0 / spacing, points, out_phi, out_grad)
+    return out_phi, out_grad

@@ -1,0 +1,367 @@
+"""Boundary particles: tank walls, DBC and mDBC densities, and the fluid load on bodies.
+
+**DBC** (Crespo et al. 2007; DualSPHysics v5 §2.4): boundary particles carry a density that
+evolves by the continuity equation over their fluid neighbours,
+dρ_b/dt = ρ_b Σ_f (m_f/ρ_f) v_bf·∇_bW_bf, clamped at ρ ≥ ρ0, and enter the fluid's momentum
+equation like fluid particles.
+
+**mDBC** (English et al. 2022, eqs. 10-13): each boundary particle b has a ghost node g
+mirrored across the wall surface. The density and its gradient at g come from a first-order
+(Liu & Liu) corrected SPH interpolation over the fluid neighbours of g,
+
+  [Σ V W        Σ V W d_l    ] [ρ_g   ]   [Σ V W ρ_j   ]
+  [Σ V ∂_kW     Σ V ∂_kW d_l ] [∂_lρ_g] = [Σ V ∂_kW ρ_j],  d = r_j − r_g, V = m_j/ρ_j,
+
+extrapolated back: ρ_b = ρ_g + (r_b − r_g)·∇ρ_g. When |det| of the 4×4 matrix is below a
+threshold the Shepard value ρ_g = Σ V W ρ_j / Σ V W is used, and ρ0 when g has no fluid
+neighbour. As for DBC the result is clamped at ρ ≥ ρ0, so that walls never pull on the fluid.
+
+Boundary particles are structure-of-arrays (see :class:`BoundaryParticles`) with a body id
+(−1 = fixed wall); moving bodies (rigid grains) give their particles a velocity and ghost nodes
+(r_g = r_b + 2φ(r_b)·n_out from a level set). Each boundary particle also receives the
+acceleration a_b from its fluid neighbours (pressure and viscous terms of the momentum
+equation), from which :func:`body_force_torque` sums the fluid force m_b a_b and torque per body.
+"""
+
+from dataclasses import dataclass
+
+import math
+
+import numba
+import numpy as np
+from numba import prange
+
+from ..precision import INDEX, JIT, JIT_PARALLEL, REAL
+from .interaction import artificial_viscosity
+from .kernel import wendland_f, wendland_w
+
+FIXED_WALL = -1
+"""Body id of the fixed tank walls."""
+
+
+@dataclass
+class BoundaryParticles:
+    """Boundary particles, structure of arrays (M particles).
+
+    x (M,3) m position; v (M,3) m/s velocity; normal (M,3) unit outward normal of the body
+    surface (pointing into the fluid); ghost (M,3) m mDBC ghost node; body (M,) int body id,
+    −1 for the fixed walls.
+    """
+
+    x: np.ndarray
+    v: np.ndarray
+    normal: np.ndarray
+    ghost: np.ndarray
+    body: np.ndarray
+
+    def __len__(self):
+        return self.x.shape[0]
+
+    @staticmethod
+    def concatenate(parts):
+        """One set of boundary particles from several."""
+        return BoundaryParticles(*(np.ascontiguousarray(np.concatenate([getattr(p, f) for p in parts]))
+                                   for f in ("x", "v", "normal", "ghost", "body")))
+
+
+def _axis_coords(length, dp, n_layers, upper):
+    n_in = int(math.floor(length / dp + 1e-9))
+    inner = (np.arange(n_in) + 0.5) * dp
+    lower = -(np.arange(n_layers)[::-1] + 0.5) * dp
+    parts = [lower, inner]
+    if upper:
+        parts.append(length + (np.arange(n_layers) + 0.5) * dp)
+    return np.concatenate(parts), n_layers, n_layers + n_in
+
+
+def wall_layers(h, dp):
+    """Number of boundary layers needed to cover the kernel support 2h: ceil(2h/dp)."""
+    return int(math.ceil(2.0 * h / dp - 1e-9))
+
+
+def tank_walls(size, dp, n_layers, body=FIXED_WALL):
+    """Floor and four side walls of the open box [0, size] as layers of boundary particles.
+
+    Particles sit on the lattice (i + ½)dp, the fluid's lattice, so the wall surface is half a
+    spacing from the first layer on both sides (the mDBC convention). The ghost node of a
+    particle is its mirror image through the nearest point of the box (edges and corners
+    mirror through the edge or corner); the normal points from the particle to that point.
+    """
+    size = np.asarray(size, dtype=REAL)
+    cx, ix0, ix1 = _axis_coords(size[0], dp, n_layers, True)
+    cy, iy0, iy1 = _axis_coords(size[1], dp, n_layers, True)
+    cz, iz0, iz1 = _axis_coords(size[2], dp, n_layers, False)
+    gx, gy, gz = np.meshgrid(cx, cy, cz, indexing="ij")
+    jx, jy, jz = np.meshgrid(np.arange(cx.size), np.arange(cy.size), np.arange(cz.size),
+                             indexing="ij")
+    inside = ((jx >= ix0) & (jx < ix1) & (jy >= iy0) & (jy < iy1) & (jz >= iz0) & (jz < iz1))
+    keep = ~inside
+    x = np.stack([gx[keep], gy[keep], gz[keep]], axis=1).astype(REAL)
+    surf = np.clip(x, 0.0, size)
+    d = surf - x
+    normal = d / np.linalg.norm(d, axis=1)[:, None]
+    ghost = 2.0 * surf - x
+    m = x.shape[0]
+    return BoundaryParticles(x=np.ascontiguousarray(x), v=np.zeros((m, 3), REAL),
+                             normal=np.ascontiguousarray(normal), ghost=np.ascontiguousarray(ghost),
+                             body=np.full(m, body, dtype=INDEX))
+
+
+# --------------------------------------------------------------------------------------------
+# 4×4 solve for mDBC (cofactors, scalars only)
+
+
+@numba.njit(**JIT)
+def solve4(a00, a01, a02, a03, a10, a11, a12, a13, a20, a21, a22, a23, a30, a31, a32, a33,
+           b0, b1, b2, b3):
+    """Solve A x = b for a 4×4 A by cofactors; returns (det, x0, x1, x2, x3).
+
+    x is meaningless when det is 0 or tiny; the caller checks det first.
+    """
+    s0 = a00 * a11 - a10 * a01
+    s1 = a00 * a12 - a10 * a02
+    s2 = a00 * a13 - a10 * a03
+    s3 = a01 * a12 - a11 * a02
+    s4 = a01 * a13 - a11 * a03
+    s5 = a02 * a13 - a12 * a03
+    c5 = a22 * a33 - a32 * a23
+    c4 = a21 * a33 - a31 * a23
+    c3 = a21 * a32 - a31 * a22
+    c2 = a20 * a33 - a30 * a23
+    c1 = a20 * a32 - a30 * a22
+    c0 = a20 * a31 - a30 * a21
+    det = s0 * c5 - s1 * c4 + s2 * c3 + s3 * c2 - s4 * c1 + s5 * c0
+    if det == 0.0:
+        return 0.0, 0.0, 0.0, 0.0, 0.0
+    inv = 1.0 / det
+    x0 = ((a11 * c5 - a12 * c4 + a13 * c3) * b0 + (-a01 * c5 + a02 * c4 - a03 * c3) * b1
+          + (a31 * s5 - a32 * s4 + a33 * s3) * b2 + (-a21 * s5 + a22 * s4 - a23 * s3) * b3) * inv
+    x1 = ((-a10 * c5 + a12 * c2 - a13 * c1) * b0 + (a00 * c5 - a02 * c2 + a03 * c1) * b1
+          + (-a30 * s5 + a32 * s2 - a33 * s1) * b2 + (a20 * s5 - a22 * s2 + a23 * s1) * b3) * inv
+    x2 = ((a10 * c4 - a11 * c2 + a13 * c0) * b0 + (-a00 * c4 + a01 * c2 - a03 * c0) * b1
+          + (a30 * s4 - a31 * s2 + a33 * s0) * b2 + (-a20 * s4 + a21 * s2 - a23 * s0) * b3) * inv
+    x3 = ((-a10 * c3 + a11 * c1 - a12 * c0) * b0 + (a00 * c3 - a01 * c1 + a02 * c0) * b1
+          + (-a30 * s3 + a31 * s1 - a32 * s0) * b2 + (a20 * s3 - a21 * s1 + a22 * s0) * b3) * inv
+    return det, x0, x1, x2, x3
+
+
+# --------------------------------------------------------------------------------------------
+# mDBC density at the boundary particles
+
+
+@numba.njit(**JIT)
+def _mdbc_body(b, bx, bghost, fx, frho, fmass, origin, inv_cell, dims, f_start, f_order,
+               h, a_d, rho0, det_limit, brho):
+    gx = bghost[b, 0]
+    gy = bghost[b, 1]
+    gz = bghost[b, 2]
+    r2max = 4.0 * h * h
+    a00 = a01 = a02 = a03 = 0.0
+    a10 = a11 = a12 = a13 = 0.0
+    a20 = a21 = a22 = a23 = 0.0
+    a30 = a31 = a32 = a33 = 0.0
+    r0 = r1 = r2_ = r3 = 0.0
+    cx = min(max(int((gx - origin[0]) * inv_cell), 0), dims[0] - 1)
+    cy = min(max(int((gy - origin[1]) * inv_cell), 0), dims[1] - 1)
+    cz = min(max(int((gz - origin[2]) * inv_cell), 0), dims[2] - 1)
+    x0 = max(cx - dims[3], 0)
+    x1 = min(cx + dims[3], dims[0] - 1)
+    for zz in range(max(cz - dims[3], 0), min(cz + dims[3], dims[2] - 1) + 1):
+        for yy in range(max(cy - dims[3], 0), min(cy + dims[3], dims[1] - 1) + 1):
+            base = dims[0] * (yy + dims[1] * zz)
+            for k in range(f_start[base + x0], f_start[base + x1 + 1]):
+                j = f_order[k]
+                dx = fx[j, 0] - gx
+                dy = fx[j, 1] - gy
+                dz = fx[j, 2] - gz
+                r2 = dx * dx + dy * dy + dz * dz
+                if r2 >= r2max:
+                    continue
+                r = math.sqrt(r2)
+                rhoj = frho[j]
+                vol = fmass / rhoj
+                w = wendland_w(r, h, a_d) * vol
+                # ∇_g W = F (r_g − r_j) = −F d
+                f = -wendland_f(r, h, a_d) * vol
+                gwx = f * dx
+                gwy = f * dy
+                gwz = f * dz
+                a00 += w
+                a01 += w * dx
+                a02 += w * dy
+                a03 += w * dz
+                a10 += gwx
+                a11 += gwx * dx
+                a12 += gwx * dy
+                a13 += gwx * dz
+                a20 += gwy
+                a21 += gwy * dx
+                a22 += gwy * dy
+                a23 += gwy * dz
+                a30 += gwz
+                a31 += gwz * dx
+                a32 += gwz * dy
+                a33 += gwz * dz
+                r0 += w * rhoj
+                r1 += gwx * rhoj
+                r2_ += gwy * rhoj
+                r3 += gwz * rhoj
+    if a00 <= 0.0:
+        rho = rho0
+    else:
+        det, rg, drx, dry, drz = solve4(a00, a01, a02, a03, a10, a11, a12, a13,
+                                        a20, a21, a22, a23, a30, a31, a32, a33, r0, r1, r2_, r3)
+        if abs(det) >= det_limit:
+            rho = rg + drx * (bx[b, 0] - gx) + dry * (bx[b, 1] - gy) + drz * (bx[b, 2] - gz)
+        else:
+            rho = r0 / a00
+    brho[b] = max(rho, rho0)
+
+
+@numba.njit(**JIT_PARALLEL)
+def mdbc_density_parallel(bx, bghost, fx, frho, fmass, origin, inv_cell, dims, f_start,
+                          f_order, h, a_d, rho0, det_limit, brho):
+    """mDBC density of every boundary particle from its ghost node (prange gather)."""
+    for b in prange(bx.shape[0]):
+        _mdbc_body(b, bx, bghost, fx, frho, fmass, origin, inv_cell, dims, f_start, f_order,
+                   h, a_d, rho0, det_limit, brho)
+
+
+@numba.njit(**JIT)
+def mdbc_density_serial(bx, bghost, fx, frho, fmass, origin, inv_cell, dims, f_start,
+                        f_order, h, a_d, rho0, det_limit, brho):
+    """Serial twin of :func:`mdbc_density_parallel`."""
+    for b in range(bx.shape[0]):
+        _mdbc_body(b, bx, bghost, fx, frho, fmass, origin, inv_cell, dims, f_start, f_order,
+                   h, a_d, rho0, det_limit, brho)
+
+
+# --------------------------------------------------------------------------------------------
+# fluid → boundary: continuity (DBC) and the acceleration each boundary particle receives
+
+
+@numba.njit(**JIT)
+def _boundary_body(b, bx, bv, brho, bp, fx, fv, frho, fp, fmass,
+                   origin, inv_cell, dims, f_start, f_order, h, a_d, eta2, alpha, c0, nu,
+                   bacc, bdrho):
+    xb = bx[b, 0]
+    yb = bx[b, 1]
+    zb = bx[b, 2]
+    vxb = bv[b, 0]
+    vyb = bv[b, 1]
+    vzb = bv[b, 2]
+    rhob = brho[b]
+    prb = bp[b]
+    r2max = 4.0 * h * h
+    ax = 0.0
+    ay = 0.0
+    az = 0.0
+    cont = 0.0
+    cx = min(max(int((xb - origin[0]) * inv_cell), 0), dims[0] - 1)
+    cy = min(max(int((yb - origin[1]) * inv_cell), 0), dims[1] - 1)
+    cz = min(max(int((zb - origin[2]) * inv_cell), 0), dims[2] - 1)
+    x0 = max(cx - dims[3], 0)
+    x1 = min(cx + dims[3], dims[0] - 1)
+    for zz in range(max(cz - dims[3], 0), min(cz + dims[3], dims[2] - 1) + 1):
+        for yy in range(max(cy - dims[3], 0), min(cy + dims[3], dims[1] - 1) + 1):
+            base = dims[0] * (yy + dims[1] * zz)
+            for k in range(f_start[base + x0], f_start[base + x1 + 1]):
+                j = f_order[k]
+                dx = xb - fx[j, 0]
+                dy = yb - fx[j, 1]
+                dz = zb - fx[j, 2]
+                r2 = dx * dx + dy * dy + dz * dz
+                if r2 >= r2max:
+                    continue
+                fr = wendland_f(math.sqrt(r2), h, a_d)
+                rhoj = frho[j]
+                dvx = vxb - fv[j, 0]
+                dvy = vyb - fv[j, 1]
+                dvz = vzb - fv[j, 2]
+                dot = dvx * dx + dvy * dy + dvz * dz
+                dot_rr2 = dot / (r2 + eta2)
+                s = -fmass * ((prb + fp[j]) / (rhob * rhoj)
+                              + artificial_viscosity(dot_rr2, h, alpha, c0, 0.5 * (rhob + rhoj))) * fr
+                ax += s * dx
+                ay += s * dy
+                az += s * dz
+                if nu > 0.0:
+                    lam = fmass * 4.0 * nu * fr * r2 / ((rhob + rhoj) * (r2 + eta2))
+                    ax += lam * dvx
+                    ay += lam * dvy
+                    az += lam * dvz
+                cont += fmass / rhoj * dot * fr
+    bacc[b, 0] = ax
+    bacc[b, 1] = ay
+    bacc[b, 2] = az
+    bdrho[b] = rhob * cont
+
+
+@numba.njit(**JIT_PARALLEL)
+def boundary_pass_parallel(bx, bv, brho, bp, fx, fv, frho, fp, fmass,
+                           origin, inv_cell, dims, f_start, f_order, h, a_d, eta2, alpha, c0, nu,
+                           bacc, bdrho):
+    """Acceleration a_b from fluid neighbours and DBC dρ_b/dt of every boundary particle."""
+    for b in prange(bx.shape[0]):
+        _boundary_body(b, bx, bv, brho, bp, fx, fv, frho, fp, fmass,
+                       origin, inv_cell, dims, f_start, f_order, h, a_d, eta2, alpha, c0, nu,
+                       bacc, bdrho)
+
+
+@numba.njit(**JIT)
+def boundary_pass_serial(bx, bv, brho, bp, fx, fv, frho, fp, fmass,
+                         origin, inv_cell, dims, f_start, f_order, h, a_d, eta2, alpha, c0, nu,
+                         bacc, bdrho):
+    """Serial twin of :func:`boundary_pass_parallel`."""
+    for b in range(bx.shape[0]):
+        _boundary_body(b, bx, bv, brho, bp, fx, fv, frho, fp, fmass,
+                       origin, inv_cell, dims, f_start, f_order, h, a_d, eta2, alpha, c0, nu,
+                       bacc, bdrho)
+
+
+# --------------------------------------------------------------------------------------------
+# fluid load per body
+
+_CHUNKS = 64
+
+
+@numba.njit(**JIT_PARALLEL)
+def _force_torque_chunks(bx, bacc, bmass, body, centres, buf):
+    n = bx.shape[0]
+    nchunk = buf.shape[0]
+    for c in prange(nchunk):
+        lo = (n * c) // nchunk
+        hi = (n * (c + 1)) // nchunk
+        for p in range(lo, hi):
+            k = body[p]
+            if k < 0 or k >= centres.shape[0]:
+                continue
+            fxp = bmass * bacc[p, 0]
+            fyp = bmass * bacc[p, 1]
+            fzp = bmass * bacc[p, 2]
+            rx = bx[p, 0] - centres[k, 0]
+            ry = bx[p, 1] - centres[k, 1]
+            rz = bx[p, 2] - centres[k, 2]
+            buf[c, k, 0] += fxp
+            buf[c, k, 1] += fyp
+            buf[c, k, 2] += fzp
+            buf[c, k, 3] += ry * fzp - rz * fyp
+            buf[c, k, 4] += rz * fxp - rx * fzp
+            buf[c, k, 5] += rx * fyp - ry * fxp
+
+
+def body_force_torque(bound_x, bound_acc, bound_mass, bound_body, centres):
+    """Fluid force F_B = Σ_p m_p a_p and torque Σ_p (r_p − x_B) × m_p a_p per body id.
+
+    Bodies are ids 0..B−1 (``centres`` (B,3) m); particles with other ids (the fixed walls, −1)
+    are skipped. Partial sums go into fixed index chunks (a per-chunk buffer, not per thread),
+    summed in chunk order: the result is bitwise the same for any thread count.
+    Returns force (B,3) N and torque (B,3) N·m.
+    """
+    centres = np.ascontiguousarray(centres, dtype=REAL).reshape(-1, 3)
+    buf = np.zeros((_CHUNKS, centres.shape[0], 6), dtype=REAL)
+    _force_torque_chunks(bound_x, bound_acc, float(bound_mass), bound_body, centres, buf)
+    tot = np.zeros((centres.shape[0], 6), dtype=REAL)
+    for c in range(_CHUNKS):
+        tot += buf[c]
+    return tot[:, :3].copy(), tot[:, 3:].copy()

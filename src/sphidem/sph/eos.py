@@ -1,0 +1,43 @@
+"""Tait equation of state and the hydrostatic initial density (DualSPHysics v5, eq. 9).
+
+P = B [(ρ/ρ0)^γ − 1] with γ = 7, B = c0² ρ0 / γ and c0 = coefsound·√(g H_swl).
+"""
+
+import math
+
+import numba
+
+from ..precision import JIT
+
+GAMMA = 7.0
+"""Polytropic exponent of the Tait equation (water)."""
+
+
+def sound_speed(coefsound, g, h_swl):
+    """Numerical speed of sound c0 = coefsound·√(g·H_swl) (m/s), never below 10·√(g·H_swl)."""
+    return max(coefsound, 10.0) * math.sqrt(abs(g) * h_swl)
+
+
+def tait_b(c0, rho0):
+    """Tait stiffness B = c0² ρ0 / 7 (Pa)."""
+    return c0 * c0 * rho0 / GAMMA
+
+
+@numba.njit(**JIT)
+def tait_pressure(rho, rho0, b):
+    """Pressure P = B[(ρ/ρ0)^7 − 1] (Pa) of density ρ (kg/m³)."""
+    t = rho / rho0
+    t2 = t * t
+    return b * (t2 * t2 * t2 * t - 1.0)
+
+
+@numba.njit(**JIT)
+def tait_density(p, rho0, b):
+    """Inverse of the Tait equation: ρ = ρ0 (1 + P/B)^{1/7} (kg/m³)."""
+    return rho0 * (1.0 + p / b) ** (1.0 / GAMMA)
+
+
+@numba.njit(**JIT)
+def hydrostatic_density(depth, rho0, b, g):
+    """Initial density ρ = ρ0 (1 + ρ0 g (H − z)/B)^{1/7} at depth H − z (m) below the surface."""
+    return rho0 * (1.0 + rho0 * g * depth / b) ** (1.0 / GAMMA)

@@ -1,0 +1,359 @@
+"""The fluid model and state: parameters, particle arrays, one force evaluation, the run loop.
+
+:class:`FluidParameters` is the plain configuration (a dataclass: the TOML schema maps onto
+it). :class:`FluidSystem` holds the derived constants (h, c0, B, masses) and the state arrays
+in structure-of-arrays form, evaluates the forces (one interaction: cell lists, mDBC densities,
+fluid pass, boundary pass) and advances with :meth:`FluidSystem.step` (symplectic, see
+:mod:`sphidem.sph.integrator`). :meth:`FluidSystem.run` is a small loop with per-step
+callbacks and a NaN guard.
+"""
+
+import math
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..errors import InputError
+from ..precision import INDEX, REAL
+from . import boundary as bnd
+from . import interaction as inter
+from .eos import hydrostatic_density, sound_speed, tait_b
+from .integrator import symplectic_step
+from .kernel import wendland_alpha_d
+from .neighbours import CellGrid, build_cell_list
+
+BOUNDARY_CHOICES = ("dbc", "mdbc")
+
+
+class FluidInstabilityError(RuntimeError):
+    """The fluid state became non-finite or the time step collapsed."""
+
+    def __init__(self, message, step=None, time=None, particle_ids=()):
+        self.step = step
+        self.time = time
+        self.particle_ids = list(particle_ids)
+        super().__init__(message)
+
+
+@dataclass
+class FluidParameters:
+    """Parameters of the weakly compressible SPH fluid (DualSPHysics v5 names in brackets).
+
+    dp: particle spacing (m) [dp]; hdp: h/dp [coefh·√3]; rho0: reference density (kg/m³);
+    coefsound: c0/√(g H_swl) [coefsound]; alpha: artificial viscosity α [visco];
+    delta: density diffusion δ [densitydt_value]; nu: laminar kinematic viscosity (m²/s), 0 off;
+    boundary: "dbc" or "mdbc"; cfl: CFL number [cflnumber]; gravity: (3,) m/s²;
+    h_swl: still-water height for c0 (m), None = the fluid's height; resort_every: steps
+    between re-sorting the fluid arrays by cell; parallel: prange kernels or their serial
+    twins; mdbc_det_limit: |det| below which mDBC falls back to Shepard; dt_min: abort when
+    dt falls below this (s), None = 1e-4 × the first time step; cell_reach: cells of 2h/reach
+    (1: cells of 2h, 2: cells of h).
+    """
+
+    dp: float
+    hdp: float = 2.0
+    rho0: float = 1000.0
+    coefsound: float = 20.0
+    alpha: float = 0.01
+    delta: float = 0.1
+    nu: float = 0.0
+    boundary: str = "dbc"
+    cfl: float = 0.2
+    gravity: tuple = (0.0, 0.0, -9.81)
+    h_swl: float | None = None
+    resort_every: int = 10
+    parallel: bool = True
+    mdbc_det_limit: float = 1e-3
+    dt_min: float | None = None
+    cell_reach: int = 1
+
+    def validate(self, source="FluidParameters"):
+        """Raise :class:`~sphidem.errors.InputError` on a value the solver cannot use."""
+        for name in ("dp", "hdp", "rho0", "coefsound", "cfl"):
+            v = getattr(self, name)
+            if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
+                raise InputError(source, f"must be a positive number, got {v!r}", field=name)
+        for name in ("alpha", "delta", "nu"):
+            v = getattr(self, name)
+            if not (isinstance(v, (int, float)) and math.isfinite(v) and v >= 0):
+                raise InputError(source, f"must be a number ≥ 0, got {v!r}", field=name)
+        if self.boundary not in BOUNDARY_CHOICES:
+            raise InputError(source, f"must be one of {BOUNDARY_CHOICES}, got {self.boundary!r}",
+                             field="boundary")
+        if len(tuple(self.gravity)) != 3:
+            raise InputError(source, "must be three numbers (m/s²)", field="gravity")
+        if self.cfl > 1.0:
+            raise InputError(source, f"must be ≤ 1, got {self.cfl}", field="cfl")
+        if int(self.cell_reach) not in (1, 2, 3):
+            raise InputError(source, f"must be 1, 2 or 3, got {self.cell_reach}", field="cell_reach")
+        if int(self.resort_every) < 1:
+            raise InputError(source, "must be ≥ 1", field="resort_every")
+
+
+@dataclass
+class FluidSystem:
+    """Fluid and boundary particles, their constants, and the time-stepping.
+
+    State (N fluid, M boundary particles): fluid_x (N,3) m, fluid_v (N,3) m/s, fluid_rho (N,)
+    kg/m³, fluid_id (N,) int original index (arrays are re-sorted by cell), bound_* as
+    :class:`~sphidem.sph.boundary.BoundaryParticles` plus bound_rho (M,) kg/m³ and bound_acc
+    (M,3) m/s² (fluid acceleration received, for the coupling); t s, n_steps.
+    ``domain_lo``/``domain_hi`` (3,) m bound the cell grid (particles outside are clamped in).
+    ``boundary_update(system, stage, dt)``, when set, is called before each force evaluation
+    (stage "predictor" with dt 0, then "corrector" with the step's dt) so that a coupling can
+    move the bodies' boundary particles (x, v, ghost, normal) in place.
+    """
+
+    params: FluidParameters
+    fluid_x: np.ndarray
+    bound: bnd.BoundaryParticles
+    domain_lo: np.ndarray
+    domain_hi: np.ndarray
+    fluid_v: np.ndarray | None = None
+    fluid_rho: np.ndarray | None = None
+    bound_rho: np.ndarray | None = None
+    boundary_update: object = None
+    t: float = 0.0
+    n_steps: int = 0
+    wall_time: float = 0.0
+    extra: dict = field(default_factory=dict)
+
+    def __post_init__(self):
+        p = self.params
+        p.validate()
+        self.fluid_x = np.ascontiguousarray(self.fluid_x, dtype=REAL).reshape(-1, 3)
+        n = self.fluid_x.shape[0]
+        g = np.asarray(p.gravity, dtype=REAL)
+        self.gravity = g
+        self.g = float(np.linalg.norm(g))
+        self.h = p.hdp * p.dp
+        self.a_d = wendland_alpha_d(self.h)
+        self.eta2 = 0.01 * self.h * self.h
+        self.fluid_mass = p.rho0 * p.dp ** 3
+        self.bound_mass = p.rho0 * p.dp ** 3
+        z_floor = 0.0  # the tank floor is the plane z = 0
+        if p.h_swl is None:
+            top = float(self.fluid_x[:, 2].max()) + 0.5 * p.dp if n else 1.0
+            self.h_swl = top - z_floor
+        else:
+            self.h_swl = float(p.h_swl)
+        self.surface_z = z_floor + self.h_swl
+        self.c0 = sound_speed(p.coefsound, self.g, self.h_swl)
+        self.b_tait = tait_b(self.c0, p.rho0)
+        if self.fluid_v is None:
+            self.fluid_v = np.zeros((n, 3), REAL)
+        if self.fluid_rho is None:
+            depth = np.maximum(self.surface_z - self.fluid_x[:, 2], 0.0)
+            self.fluid_rho = np.array([hydrostatic_density(d, p.rho0, self.b_tait, self.g)
+                                       for d in depth], dtype=REAL)
+        self.fluid_v = np.ascontiguousarray(self.fluid_v, dtype=REAL)
+        self.fluid_rho = np.ascontiguousarray(self.fluid_rho, dtype=REAL)
+        self.fluid_id = np.arange(n, dtype=INDEX)
+        self.fluid_acc = np.zeros((n, 3), REAL)
+        self.grid = CellGrid.covering(self.domain_lo, self.domain_hi, 2.0 * self.h,
+                                      reach=int(p.cell_reach))
+        if self.bound_rho is None:
+            self.bound_rho = self._initial_bound_rho()
+        self.bound_acc = np.zeros((len(self.bound), 3), REAL)
+        self._bound_list = None
+        self._sort_boundary()
+        self._dt_first = None
+        if p.parallel:
+            self._fluid_pass = inter.fluid_pass_parallel
+            self._pressure = inter.pressure_parallel
+            self._mdbc = bnd.mdbc_density_parallel
+            self._bpass = bnd.boundary_pass_parallel
+        else:
+            self._fluid_pass = inter.fluid_pass_serial
+            self._pressure = inter.pressure_serial
+            self._mdbc = bnd.mdbc_density_serial
+            self._bpass = bnd.boundary_pass_serial
+
+    # ---------------------------------------------------------------- set-up helpers
+    def _initial_bound_rho(self):
+        """Hydrostatic density for boundary particles with fluid within 2h, else ρ0."""
+        p = self.params
+        m = len(self.bound)
+        rho = np.full(m, p.rho0, dtype=REAL)
+        if m == 0 or self.fluid_x.shape[0] == 0:
+            return rho
+        from .neighbours import neighbour_pairs
+        pairs = neighbour_pairs(self.bound.x, self.fluid_x, 2.0 * self.h, self.grid)
+        wet = np.unique(pairs[:, 0])
+        depth = np.maximum(self.surface_z - self.bound.x[wet, 2], 0.0)
+        rho[wet] = [hydrostatic_density(d, p.rho0, self.b_tait, self.g) for d in depth]
+        return rho
+
+    def _sort_boundary(self):
+        """Sort boundary arrays by cell (memory locality); keeps ``bound_id``."""
+        if not hasattr(self, "bound_id"):
+            self.bound_id = np.arange(len(self.bound), dtype=INDEX)
+        _, order = build_cell_list(self.bound.x, self.grid)
+        b = self.bound
+        self.bound = bnd.BoundaryParticles(*(np.ascontiguousarray(getattr(b, f)[order])
+                                             for f in ("x", "v", "normal", "ghost", "body")))
+        self.bound_rho = np.ascontiguousarray(self.bound_rho[order])
+        self.bound_acc = np.ascontiguousarray(self.bound_acc[order])
+        self.bound_id = self.bound_id[order]
+        self._bound_list = None
+
+    def add_boundary_particles(self, particles, rho=None):
+        """Append boundary particles (e.g. a grain's shell); ρ0 unless ``rho`` is given."""
+        rho = np.full(len(particles), self.params.rho0, REAL) if rho is None else rho
+        start = len(self.bound)
+        self.bound = bnd.BoundaryParticles.concatenate([self.bound, particles])
+        self.bound_rho = np.concatenate([self.bound_rho, rho]).astype(REAL)
+        self.bound_acc = np.concatenate([self.bound_acc, np.zeros((len(particles), 3), REAL)])
+        self.bound_id = np.concatenate([self.bound_id,
+                                        start + np.arange(len(particles), dtype=INDEX)])
+        self._sort_boundary()
+
+    def resort_fluid(self):
+        """Re-order the fluid arrays by cell (counting sort) for memory locality."""
+        _, order = build_cell_list(self.fluid_x, self.grid)
+        self.fluid_x = np.ascontiguousarray(self.fluid_x[order])
+        self.fluid_v = np.ascontiguousarray(self.fluid_v[order])
+        self.fluid_rho = np.ascontiguousarray(self.fluid_rho[order])
+        self.fluid_acc = np.ascontiguousarray(self.fluid_acc[order])
+        self.fluid_id = self.fluid_id[order]
+
+    # ---------------------------------------------------------------- physics
+    @property
+    def n_fluid(self):
+        return self.fluid_x.shape[0]
+
+    @property
+    def n_bound(self):
+        return len(self.bound)
+
+    def update_boundary(self, stage, dt):
+        if self.boundary_update is not None:
+            self.boundary_update(self, stage, dt)
+            self._bound_list = None
+        elif np.any(self.bound.body >= 0):
+            self._bound_list = None  # bodies may have been moved between steps
+
+    def fluid_pressure(self, rho=None):
+        """Tait pressure of the fluid particles (Pa)."""
+        rho = self.fluid_rho if rho is None else rho
+        out = np.empty_like(rho)
+        self._pressure(rho, self.params.rho0, self.b_tait, out)
+        return out
+
+    def forces(self, fx, fv, frho, brho):
+        """One interaction: returns (acc (N,3), dρ/dt (N,), boundary dρ/dt (M,), visc (N,)).
+
+        With mDBC, ``brho`` is overwritten by the ghost-node densities first. Also sets
+        ``bound_acc`` (fluid acceleration received by each boundary particle).
+        """
+        p = self.params
+        g = self.grid
+        n = fx.shape[0]
+        m = self.n_bound
+        f_start, f_order = build_cell_list(fx, g)
+        if self._bound_list is None:
+            self._bound_list = build_cell_list(self.bound.x, g)
+        b_start, b_order = self._bound_list
+        if p.boundary == "mdbc":
+            self._mdbc(self.bound.x, self.bound.ghost, fx, frho, self.fluid_mass, g.origin,
+                       g.inv_cell, g.dims, f_start, f_order, self.h, self.a_d, p.rho0,
+                       p.mdbc_det_limit, brho)
+        fp = np.empty(n, REAL)
+        bp = np.empty(m, REAL)
+        self._pressure(frho, p.rho0, self.b_tait, fp)
+        self._pressure(brho, p.rho0, self.b_tait, bp)
+        acc = np.empty((n, 3), REAL)
+        drho = np.empty(n, REAL)
+        visc = np.empty(n, REAL)
+        gx, gy, gz = (float(c) for c in self.gravity)
+        self._fluid_pass(fx, fv, frho, fp, self.fluid_mass, self.bound.x, self.bound.v, brho, bp,
+                         self.bound_mass, g.origin, g.inv_cell, g.dims, f_start, f_order,
+                         b_start, b_order, self.h, self.a_d, self.eta2, p.alpha, self.c0, p.nu,
+                         p.delta, p.rho0, self.b_tait, gx, gy, gz, acc, drho, visc)
+        bdrho = np.empty(m, REAL)
+        self._bpass(self.bound.x, self.bound.v, brho, bp, fx, fv, frho, fp, self.fluid_mass,
+                    g.origin, g.inv_cell, g.dims, f_start, f_order, self.h, self.a_d, self.eta2,
+                    p.alpha, self.c0, p.nu, self.bound_acc, bdrho)
+        return acc, drho, bdrho, visc
+
+    def check_time_step(self, dt):
+        if self._dt_first is None:
+            self._dt_first = dt
+        dt_min = self.params.dt_min if self.params.dt_min is not None else 1e-4 * self._dt_first
+        if not (dt >= dt_min):
+            raise FluidInstabilityError(
+                f"time step collapsed: dt = {dt:.3e} s < {dt_min:.3e} s at step {self.n_steps}, "
+                f"t = {self.t:.6g} s", step=self.n_steps, time=self.t)
+
+    def check_finite(self):
+        """Raise :class:`FluidInstabilityError` naming the particles whose state is not finite."""
+        bad = ~(np.isfinite(self.fluid_x).all(axis=1) & np.isfinite(self.fluid_v).all(axis=1)
+                & np.isfinite(self.fluid_rho))
+        bbad = ~np.isfinite(self.bound_rho)
+        if bad.any() or bbad.any():
+            ids = self.fluid_id[bad]
+            bids = self.bound_id[bbad]
+            raise FluidInstabilityError(
+                f"non-finite fluid state at step {self.n_steps}, t = {self.t:.6g} s: "
+                f"{ids.size} fluid particles (ids {ids[:10].tolist()}), {bids.size} boundary "
+                f"particles (ids {bids[:10].tolist()})", step=self.n_steps, time=self.t,
+                particle_ids=ids.tolist())
+
+    def step(self):
+        """One symplectic step; returns dt (s)."""
+        if self.n_steps % int(self.params.resort_every) == 0:
+            self.resort_fluid()
+        t0 = time.perf_counter()
+        dt = symplectic_step(self)
+        self.wall_time += time.perf_counter() - t0
+        self.t += dt
+        self.n_steps += 1
+        self.check_finite()
+        return dt
+
+    def run(self, t_end, callbacks=(), max_steps=None):
+        """Step until ``t ≥ t_end`` (s), calling each ``callback(system)`` at t=0 and after every
+        step (writers keep their own schedules, see :class:`Every`)."""
+        for cb in callbacks:
+            cb(self)
+        while self.t < t_end - 1e-12 and (max_steps is None or self.n_steps < max_steps):
+            self.step()
+            for cb in callbacks:
+                cb(self)
+        return self
+
+    # ---------------------------------------------------------------- diagnostics
+    def kinetic_energy(self):
+        """Fluid kinetic energy ½ Σ m |v|² (J)."""
+        return 0.5 * self.fluid_mass * float(np.einsum("ij,ij->", self.fluid_v, self.fluid_v))
+
+    def total_mass(self):
+        """Total fluid mass Σ m (kg): constant by construction (fixed particle masses)."""
+        return self.fluid_mass * self.n_fluid
+
+    def max_velocity(self):
+        """Largest fluid speed (m/s)."""
+        if self.n_fluid == 0:
+            return 0.0
+        return float(np.sqrt(np.max(np.einsum("ij,ij->i", self.fluid_v, self.fluid_v))))
+
+    def body_loads(self, centres):
+        """Fluid force and torque on bodies 0..B−1 about ``centres`` (B,3): (F, T)."""
+        return bnd.body_force_torque(self.bound.x, self.bound_acc, self.bound_mass,
+                                     self.bound.body, centres)
+
+
+class Every:
+    """Call ``fn(system)`` when the simulated time passes each multiple of ``interval`` (s)."""
+
+    def __init__(self, interval, fn):
+        self.interval = float(interval)
+        self.fn = fn
+        self.next_t = 0.0
+
+    def __call__(self, system):
+        if system.t >= self.next_t - 1e-12:
+            self.fn(system)
+            while self.next_t <= system.t + 1e-12:
+                self.next_t += self.interval
