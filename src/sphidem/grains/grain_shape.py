@@ -14,7 +14,7 @@ import numpy as np
 from ..precision import REAL
 from . import levelset as ls
 from . import levelset_kernels as lk
-from .surface_nodes import surface_nodes
+from .surface_nodes import surface_nodes, triangulate
 
 DEFAULT_SIGMA = 1.0
 """Gaussian smoothing of image level sets, in voxels."""
@@ -158,11 +158,13 @@ def from_distance_grid(phi_m: np.ndarray, spacing: float, grid_origin, density: 
 def _finish(name, density, props, phi_body, body_origin, spacing, node_spacing, node_count,
             node_set=None, **extra):
     """Assemble a GrainShape; ``node_set`` = (nodes, areas, normals) replaces the sampled nodes."""
-    nodes, area, normal, total_area, mesh = surface_nodes(phi_body, body_origin, spacing,
-                                                          node_spacing, node_count)
-    if node_set is not None:
+    if node_set is None:
+        nodes, area, normal, total_area, mesh = surface_nodes(phi_body, body_origin, spacing,
+                                                              node_spacing, node_count)
+    else:
         nodes, area, normal = node_set
         total_area = float(np.sum(area))
+        mesh = triangulate(phi_body, body_origin, spacing)
     return GrainShape(
         name=name,
         density=float(density),

@@ -26,6 +26,12 @@ from ..precision import JIT, JIT_PARALLEL
 def phi_grad(phi, ox, oy, oz, inv_h, x, y, z):
     """φ and ∇φ at the body-frame point (x, y, z): returns (φ, gx, gy, gz)."""
     nx, ny, nz = phi.shape
+    return phi_grad_flat(phi.ravel(), 0, nx, ny, nz, ox, oy, oz, inv_h, x, y, z)
+
+
+@numba.njit(**JIT)
+def phi_grad_flat(flat, start, nx, ny, nz, ox, oy, oz, inv_h, x, y, z):
+    """:func:`phi_grad` for a grid stored C-ordered at ``flat[start:start + nx·ny·nz]``."""
     u = (x - ox) * inv_h
     v = (y - oy) * inv_h
     w = (z - oz) * inv_h
@@ -41,8 +47,7 @@ def phi_grad(phi, ox, oy, oz, inv_h, x, y, z):
     fz = wc - k
     # flat indexing of the C-ordered grid: the eight corners of the cell
     sx = ny * nz
-    base = i * sx + j * nz + k
-    flat = phi.ravel()
+    base = start + i * sx + j * nz + k
     c000 = flat[base]
     c001 = flat[base + 1]
     c010 = flat[base + nz]

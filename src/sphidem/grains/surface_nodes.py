@@ -3,7 +3,7 @@
 1. Marching cubes on the body-frame grid gives a triangulated surface; its vertices lie on
    the zero of the trilinear interpolant along grid edges.
 2. A greedy Poisson-disk pass keeps vertices at least ``spacing`` apart (fixed order, so the
-   node set is deterministic).
+   node set is deterministic; neighbours from a k-d tree).
 3. Each vertex carries a third of the area of its triangles; that area goes to the nearest
    kept node, so node areas sum to the triangulated surface area.
 4. Newton projection onto φ = 0: x ← x − φ∇φ/|∇φ|² (a few iterations).
@@ -39,55 +39,30 @@ def vertex_areas(verts: np.ndarray, faces: np.ndarray) -> np.ndarray:
 
 
 @numba.njit(**JIT)
-def _poisson_disk(points, order, radius):
-    """Indices of points kept greedily (in ``order``) at least ``radius`` apart (cell grid)."""
-    n = points.shape[0]
-    lo = np.empty(3)
-    for a in range(3):
-        lo[a] = points[:, a].min()
-    cell = radius
-    dims = np.empty(3, dtype=np.int64)
-    for a in range(3):
-        dims[a] = int((points[:, a].max() - lo[a]) / cell) + 1
-    # each cell holds at most a few kept points (radius = cell size); store up to 8
-    slots = 8
-    grid = -np.ones((dims[0], dims[1], dims[2], slots), dtype=np.int64)
+def _greedy_independent(order, adj_start, adj):
+    """Greedy maximal independent set of a neighbour graph, visiting vertices in ``order``."""
+    n = order.shape[0]
+    removed = np.zeros(n, dtype=np.bool_)
     kept = np.empty(n, dtype=np.int64)
     nkept = 0
-    r2 = radius * radius
     for t in range(n):
         p = order[t]
-        ci = int((points[p, 0] - lo[0]) / cell)
-        cj = int((points[p, 1] - lo[1]) / cell)
-        ck = int((points[p, 2] - lo[2]) / cell)
-        ok = True
-        for a in range(max(ci - 1, 0), min(ci + 2, dims[0])):
-            for b in range(max(cj - 1, 0), min(cj + 2, dims[1])):
-                for c in range(max(ck - 1, 0), min(ck + 2, dims[2])):
-                    for s in range(slots):
-                        q = grid[a, b, c, s]
-                        if q < 0:
-                            break
-                        d0 = points[p, 0] - points[q, 0]
-                        d1 = points[p, 1] - points[q, 1]
-                        d2 = points[p, 2] - points[q, 2]
-                        if d0 * d0 + d1 * d1 + d2 * d2 < r2:
-                            ok = False
-                            break
-                    if not ok:
-                        break
-                if not ok:
-                    break
-            if not ok:
-                break
-        if ok:
-            for s in range(slots):
-                if grid[ci, cj, ck, s] < 0:
-                    grid[ci, cj, ck, s] = p
-                    break
-            kept[nkept] = p
-            nkept += 1
+        if removed[p]:
+            continue
+        kept[nkept] = p
+        nkept += 1
+        for s in range(adj_start[p], adj_start[p + 1]):
+            removed[adj[s]] = True
     return kept[:nkept]
+
+
+def _poisson_disk(points, order, radius):
+    """Indices of points kept greedily (in ``order``) at least ``radius`` apart."""
+    pairs = cKDTree(points).query_pairs(radius, output_type="ndarray")
+    both = np.concatenate([pairs, pairs[:, ::-1]]) if len(pairs) else np.zeros((0, 2), np.int64)
+    both = both[np.argsort(both[:, 0], kind="stable")]
+    adj_start = np.searchsorted(both[:, 0], np.arange(len(points) + 1)).astype(np.int64)
+    return _greedy_independent(order.astype(np.int64), adj_start, both[:, 1].astype(np.int64))
 
 
 def project(phi: np.ndarray, origin: np.ndarray, spacing: float, points: np.ndarray,
@@ -112,9 +87,11 @@ def surface_nodes(phi: np.ndarray, origin: np.ndarray, spacing: float,
     verts, faces = triangulate(phi, origin, spacing)
     areas = vertex_areas(verts, faces)
     order = np.random.default_rng(seed).permutation(len(verts))
-    if node_count is not None:
+    if node_count is not None and node_count >= len(verts):
+        radius = 0.0
+    elif node_count is not None:
         total = areas.sum()
-        lo, hi = 0.05 * spacing, 4.0 * np.sqrt(total / max(node_count, 1))
+        lo, hi = 0.0, 4.0 * np.sqrt(total / max(node_count, 1))
         radius, best = hi, None
         for _ in range(40):
             mid = 0.5 * (lo + hi)

@@ -1,0 +1,192 @@
+"""The DEM step: broad phase → node positions → pair and wall contacts → loads → motion.
+
+``DemState`` holds every array that changes in time (poses, velocities, contact histories);
+``DemSolver.step`` maps it to the next time. External loads (the fluid's, in the coupling)
+are added per grain and held constant over the step.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..precision import REAL
+from . import broad_phase, contacts
+from .restitution import zeta_table
+from .model import DemModel
+from .rigid_motion import angular_momentum, integrate, integrate_serial, rotation_matrices, update_omega
+from .timestep import stable_dt
+
+
+@dataclass
+class DemState:
+    """Time-varying DEM data (SI, world frame)."""
+
+    x: np.ndarray
+    """(G, 3) m: centres of mass"""
+    v: np.ndarray
+    """(G, 3) m/s"""
+    q: np.ndarray
+    """(G, 4) unit quaternions w, x, y, z (body → world)"""
+    L: np.ndarray
+    """(G, 3) kg·m²/s: angular momentum"""
+    omega: np.ndarray
+    """(G, 3) rad/s: angular velocity (derived from q and L)"""
+    t: float = 0.0
+    step: int = 0
+    pairs: np.ndarray = field(default_factory=lambda: np.zeros((0, 2), np.int64))
+    """(P, 2) candidate pairs of the last step"""
+    hist_start: np.ndarray = field(default_factory=lambda: np.zeros(1, np.int64))
+    """(P + 1,) first history slot of each pair"""
+    hist_ft: np.ndarray = field(default_factory=lambda: np.zeros((0, 3), REAL))
+    """(H, 3) N: tangential springs per (pair, node)"""
+    wall_ft: np.ndarray = None
+    """(N, W, 3) N: tangential springs per (node, wall)"""
+
+    ARRAYS = ("x", "v", "q", "L", "omega", "pairs", "hist_start", "hist_ft", "wall_ft")
+
+    def copy(self) -> "DemState":
+        return DemState(**{k: getattr(self, k).copy() for k in self.ARRAYS}, t=self.t, step=self.step)
+
+
+def initial_state(model: DemModel, x, q=None, v=None, omega=None) -> DemState:
+    """A state at rest (or with given velocities) at positions x, orientations q."""
+    g = model.n_grains
+    x = np.array(x, REAL).reshape(g, 3)
+    q = np.tile([1.0, 0, 0, 0], (g, 1)).astype(REAL) if q is None else np.array(q, REAL).reshape(g, 4)
+    q /= np.linalg.norm(q, axis=1)[:, None]
+    v = np.zeros((g, 3), REAL) if v is None else np.array(v, REAL).reshape(g, 3)
+    omega = np.zeros((g, 3), REAL) if omega is None else np.array(omega, REAL).reshape(g, 3)
+    L = angular_momentum(q, omega, model.grain_inertia).astype(REAL)
+    return DemState(x=x, v=v, q=q, L=L, omega=omega.copy(),
+                    wall_ft=np.zeros((model.n_nodes, len(model.wall_point), 3), REAL))
+
+
+@dataclass
+class StepReport:
+    """What the last step saw (for guards, logs and tests)."""
+
+    max_overlap: float = 0.0
+    """m: the largest node overlap, grain–grain or grain–wall"""
+    contact_nodes: int = 0
+    pairs: int = 0
+
+
+PARALLEL_MIN_GRAINS = 32
+"""Below this many grains the serial kernels run (thread start-up would dominate)."""
+
+
+class DemSolver:
+    """Steps a :class:`DemState` of a :class:`DemModel`.
+
+    ``parallel``: True/False forces the threaded or the serial kernels (they give identical
+    results); None picks threads from :data:`PARALLEL_MIN_GRAINS` grains up.
+    """
+
+    def __init__(self, model: DemModel, parallel: bool | None = None):
+        self.model = model
+        if parallel is None:
+            parallel = model.n_grains >= PARALLEL_MIN_GRAINS
+        self.parallel = bool(parallel)
+        k = "" if parallel else "_serial"
+        self._node_positions = getattr(contacts, "node_positions" + k)
+        self._pair_forces = getattr(contacts, "pair_forces" + k)
+        self._wall_forces = getattr(contacts, "wall_forces" + k)
+        self._gather = getattr(contacts, "gather" + k)
+        self._integrate = integrate if parallel else integrate_serial
+        p = model.params
+        self.dt = float(p.dt) if p.dt is not None else stable_dt(model)
+        self.zeta_table = zeta_table(p.restitution)
+        self.gravity = np.asarray(p.gravity, REAL)
+        self.mu_wall = p.friction if p.wall_friction is None else p.wall_friction
+        g, n = model.n_grains, model.n_nodes
+        self.node_world = np.zeros((n, 3), REAL)
+        self.force = np.zeros((g, 3), REAL)
+        self.torque = np.zeros((g, 3), REAL)
+        self.wall_force = np.zeros((g, 3), REAL)
+        self.wall_torque = np.zeros((g, 3), REAL)
+        self.wall_overlap = np.zeros(g, REAL)
+        self.report = StepReport()
+
+    def step(self, state: DemState, dt: float | None = None, external_force=None, external_torque=None) -> DemState:
+        """Advance ``state`` in place by one step of ``dt`` (default: the solver's) and return it."""
+        m = self.model
+        p = m.params
+        dt = self.dt if dt is None else float(dt)
+        rot = rotation_matrices(state.q)
+        self._node_positions(state.x, rot, m.grain_shape, m.grain_node_start, m.node_start, m.nodes,
+                                self.node_world)
+        # broad phase and history carried over
+        pairs = broad_phase.candidate_pairs(state.x, m.grain_radius)
+        sizes = (m.grain_node_start[pairs[:, 0] + 1] - m.grain_node_start[pairs[:, 0]]
+                 + m.grain_node_start[pairs[:, 1] + 1] - m.grain_node_start[pairs[:, 1]])
+        hist_start = np.concatenate([[0], np.cumsum(sizes)]).astype(np.int64)
+        hist_ft = np.empty((int(hist_start[-1]), 3), REAL)
+        contacts.carry_history(state.pairs, state.hist_start, state.hist_ft, pairs, hist_start, hist_ft,
+                               m.n_grains)
+        n_slots = hist_ft.shape[0]
+        tmp_delta = np.empty(n_slots, REAL)
+        tmp_n = np.empty((n_slots, 3), REAL)
+        n_pairs = pairs.shape[0]
+        pf = np.empty((n_pairs, 3), REAL)
+        pti = np.empty((n_pairs, 3), REAL)
+        ptj = np.empty((n_pairs, 3), REAL)
+        pover = np.empty(n_pairs, REAL)
+        pnodes = np.empty(n_pairs, np.int64)
+        self._pair_forces(pairs, hist_start, state.x, state.v, state.omega, rot, m.grain_mass, m.grain_radius,
+                             m.grain_shape, m.grain_node_start, m.node_start, m.node_area, self.node_world,
+                             m.phi_flat, m.phi_start, m.phi_dims, m.phi_origin, m.phi_inv_h,
+                             tmp_delta, tmp_n, hist_ft, p.kn, p.kt, p.per_area, self.zeta_table, p.friction, dt,
+                             pf, pti, ptj, pover, pnodes)
+        self._wall_forces(state.x, state.v, state.omega, m.grain_mass, m.grain_shape, m.grain_node_start,
+                             m.node_start, m.node_area, self.node_world, m.wall_point, m.wall_normal, state.wall_ft,
+                             p.kn, p.kt, p.per_area, self.zeta_table, self.mu_wall, dt, m.grain_fixed,
+                             self.wall_force, self.wall_torque, self.wall_overlap)
+        by_i, by_j_start, by_j = contacts.pair_index(pairs, m.n_grains)
+        self._gather(pairs, by_i, by_j_start, by_j, pf, pti, ptj, self.wall_force, self.wall_torque,
+                        self.force, self.torque)
+        self.force += m.grain_mass[:, None] * self.gravity
+        if external_force is not None:
+            self.force += external_force
+        if external_torque is not None:
+            self.torque += external_torque
+        self._numerical_damping(state)
+        self._integrate(state.x, state.v, state.q, state.L, state.omega, self.force, self.torque, m.grain_mass,
+                  m.grain_inertia, m.grain_fixed, dt)
+        state.pairs, state.hist_start, state.hist_ft = pairs, hist_start, hist_ft
+        state.t += dt
+        state.step += 1
+        self.report = StepReport(
+            max_overlap=float(max(pover.max(initial=0.0), self.wall_overlap.max(initial=0.0))),
+            contact_nodes=int(pnodes.sum()), pairs=int(n_pairs))
+        return state
+
+    def _numerical_damping(self, state: DemState) -> None:
+        p = self.model.params
+        c = p.damping_coefficient
+        if p.damping == "none" or c == 0.0:
+            return
+        if p.damping == "local":
+            # Cundall: each component reduced by α|F| against the velocity
+            self.force -= c * np.abs(self.force) * np.sign(state.v)
+            self.torque -= c * np.abs(self.torque) * np.sign(state.omega)
+        elif p.damping == "viscous":
+            self.force -= c * self.model.grain_mass[:, None] * state.v
+            self.torque -= c * state.L
+
+    def kinetic_energy(self, state: DemState) -> float:
+        """J: Σ ½ m v² + ½ ω·L."""
+        m = self.model
+        return float(0.5 * np.sum(m.grain_mass * np.sum(state.v**2, axis=1))
+                     + 0.5 * np.sum(state.omega * state.L))
+
+    def refresh_omega(self, state: DemState) -> None:
+        update_omega(state.q, state.L, self.model.grain_inertia, state.omega)
+
+
+
+
+
+
+__all__ = ["DemSolver", "DemState", "StepReport", "initial_state"]
