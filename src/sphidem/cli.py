@@ -127,6 +127,91 @@ def demo(out: Path = typer.Option(Path("runs/demo"), "--out", help="Output direc
     log.info("%d grains: table %s, picture %s", len(records), out / "grains.csv", out / "grains.png")
 
 
+case_app = typer.Typer(no_args_is_help=True, help="Built-in case files.")
+app.add_typer(case_app, name="case")
+
+
+@app.command("cases")
+def cases_list():
+    """List the built-in cases, one line each."""
+    from .case.loader import builtin_names, describe
+
+    for name in builtin_names():
+        print(f"{name:18s} {describe(name)}")
+
+
+@case_app.command("export")
+def case_export(name: str = typer.Argument(..., help="Built-in case name.")):
+    """Print a built-in case as TOML, to copy and edit."""
+    from .case.loader import builtin_text
+
+    print(builtin_text(name), end="")
+
+
+def _progress_bar():
+    """A rich progress bar on a terminal; None (log lines only) otherwise."""
+    if not sys.stderr.isatty():
+        return None, None
+    from rich.progress import BarColumn, Progress, TextColumn, TimeRemainingColumn
+
+    bar = Progress(TextColumn("[bold]t = {task.fields[t]:.4g} s"), BarColumn(), TextColumn("{task.percentage:>5.1f} %"),
+                   TimeRemainingColumn(), TextColumn("{task.fields[rate]:.3g} grain-steps/s"), transient=False)
+    task = bar.add_task("run", total=1.0, t=0.0, rate=0.0)
+    last = [0.0]
+
+    def update(t, t_end, rate):
+        import time as _t
+
+        now = _t.perf_counter()
+        if now - last[0] > 0.2 or t >= t_end:
+            bar.update(task, completed=t / t_end, t=t, rate=rate)
+            last[0] = now
+
+    return bar, update
+
+
+@app.command("run")
+def run(
+    case: Optional[str] = typer.Argument(None, help="Built-in case name or TOML file (default: the demo)."),
+    out: Optional[str] = typer.Option(None, "--out", help="Run directory (default: output.dir or runs/<name>)."),
+    dp: Optional[float] = typer.Option(None, "--dp", help="Fluid particle spacing, m."),
+    t_end: Optional[float] = typer.Option(None, "--t-end", help="Simulated time to reach, s."),
+    sets: list[str] = typer.Option([], "--set", help="Override key.path=value (repeatable)."),
+    resume_dir: Optional[Path] = typer.Option(None, "--resume", help="Continue the run in this directory."),
+    serial: bool = typer.Option(False, "--serial", help="Serial kernels (identical results)."),
+):
+    """Run a case; writes the run directory of DESIGN §9."""
+    from .run import simulation
+
+    _setup_logging()
+    parallel = False if serial else None
+    bar, update = _progress_bar()
+    if resume_dir is not None:
+        if bar:
+            bar.start()
+        try:
+            summary = simulation.resume(resume_dir, parallel=parallel, progress=update)
+        finally:
+            if bar:
+                bar.stop()
+        run_dir = resume_dir
+    else:
+        spec = case or "demo"
+        c, source, scene, run_dir = simulation.prepare(spec, sets, t_end=t_end, dp=dp, out=out, parallel=parallel)
+        log.info("%s: %d grains -> %s", source, scene.model.n_grains, run_dir)
+        if bar:
+            bar.start()
+        try:
+            summary = simulation.start(c, source, scene, run_dir, parallel=parallel, progress=update)
+        finally:
+            if bar:
+                bar.stop()
+    log.info("%s: %s at t = %.5g s after %d steps, %.1f s wall; %s", run_dir, summary["status"],
+             summary["final_time"], summary["steps"], summary["wall_time_s"], summary.get("message", ""))
+    if summary["status"] != "completed":
+        raise typer.Exit(1 if summary["status"] == "interrupted" else 3)
+
+
 def main(argv=None) -> None:
     """Entry point: run the app, turning bad input into one line and exit status 2."""
     try:

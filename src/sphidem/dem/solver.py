@@ -146,6 +146,7 @@ class DemSolver:
         by_i, by_j_start, by_j = contacts.pair_index(pairs, m.n_grains)
         self._gather(pairs, by_i, by_j_start, by_j, pf, pti, ptj, self.wall_force, self.wall_torque,
                         self.force, self.torque)
+        self.pair_overlap = pover
         self.force += m.grain_mass[:, None] * self.gravity
         if external_force is not None:
             self.force += external_force
@@ -161,6 +162,13 @@ class DemSolver:
             max_overlap=float(max(pover.max(initial=0.0), self.wall_overlap.max(initial=0.0))),
             contact_nodes=int(pnodes.sum()), pairs=int(n_pairs))
         return state
+
+    def overlaps(self, state: DemState):
+        """Contacts of ``state`` without moving it: (pairs (P, 2), max overlap per pair (P,),
+        max wall overlap per grain (G,)), all in m."""
+        probe = state.copy()
+        self.step(probe, dt=0.0)
+        return probe.pairs, self.pair_overlap.copy(), self.wall_overlap.copy()
 
     def _numerical_damping(self, state: DemState) -> None:
         p = self.model.params

@@ -1,0 +1,129 @@
+"""The case file schema (DESIGN §9): TOML sections validated by pydantic.
+
+Every field documents its unit. Unknown keys are errors. Closed choices are strings.
+"""
+
+from __future__ import annotations
+
+from typing import Literal, Optional
+
+from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
+
+Vec3 = tuple[float, float, float]
+Quat = tuple[float, float, float, float]
+
+
+class Section(BaseModel):
+    model_config = ConfigDict(extra="forbid", validate_assignment=True)
+
+
+class CaseSection(Section):
+    name: str = Field("case", description="case name, used for the default output directory")
+    t_end: float = Field(..., gt=0, description="simulated time to reach, s")
+
+
+class OutputSection(Section):
+    dir: Optional[str] = Field(None, description="run directory (default runs/<case name>)")
+    every: Optional[float] = Field(None, gt=0, description="s between snapshots (VTK, grains.csv); default t_end/50")
+    log_every: float = Field(10.0, gt=0, description="wall-clock s between progress lines in log.txt")
+    vtk: bool = Field(True, description="write VTK snapshots (.vtu + .pvd)")
+
+
+class RunSection(Section):
+    checkpoint_minutes: float = Field(10.0, gt=0, description="wall-clock minutes between checkpoints")
+    parallel: bool = Field(True, description="threaded kernels (False: the serial twins; same results)")
+    max_fluid_out_fraction: float = Field(0.01, ge=0, le=1, description="fraction of fluid particles allowed to leave the domain")
+    relax_overlaps: bool = Field(False, description="separate grains overlapping at start by a short DEM relaxation")
+    max_initial_overlap: float = Field(0.05, ge=0, description="largest initial overlap accepted, as a fraction of the grain's equivalent radius")
+
+
+class DomainSection(Section):
+    size: Vec3 = Field(..., description="tank box from the origin, m")
+    open_top: bool = Field(True, description="no wall at the top of the tank")
+
+    @field_validator("size")
+    @classmethod
+    def _positive(cls, v):
+        if min(v) <= 0:
+            raise ValueError("every side must be > 0 m")
+        return v
+
+
+class DemSection(Section):
+    kn: float = Field(3.0e4, gt=0, description="normal stiffness per node, N/m (N/m³ with per_area)")
+    kt: float = Field(2.7e4, ge=0, description="tangential stiffness per node, N/m (N/m³ with per_area)")
+    friction: float = Field(0.4, ge=0, description="Coulomb friction coefficient, grain–grain")
+    wall_friction: Optional[float] = Field(None, ge=0, description="Coulomb coefficient, grain–wall (default: friction)")
+    restitution: float = Field(0.6, gt=0, le=1, description="normal restitution coefficient of a contact")
+    per_area: bool = Field(False, description="scale node stiffness by the node's area weight")
+    damping: Literal["none", "local", "viscous"] = Field("none", description="numerical damping for settling")
+    damping_coefficient: float = Field(0.0, ge=0, description="Cundall α (-) or viscous c (1/s)")
+    dt: Optional[float] = Field(None, gt=0, description="time step, s (default: 0.1·√(m_min/k_eff))")
+    dt_safety: float = Field(0.1, gt=0, le=1, description="factor of the stable time-step estimate")
+    gravity: Vec3 = Field((0.0, 0.0, -9.81), description="m/s²")
+
+
+class GrainSpec(Section):
+    shape: Literal["sphere", "box", "ellipsoid", "image", "mesh", "ct-sample"] = Field(..., description="shape source")
+    radius: Optional[float] = Field(None, gt=0, description="sphere radius, m")
+    size: Optional[Vec3] = Field(None, description="box side lengths, m")
+    semi_axes: Optional[Vec3] = Field(None, description="ellipsoid semi-axes, m")
+    file: Optional[str] = Field(None, description="image or mesh file (relative to the case file)")
+    voxel_size: Optional[float] = Field(None, gt=0, description="image voxel size, m (ct-sample default 1e-4)")
+    label: Optional[int] = Field(None, ge=1, description="label in a labelled image / the CT sample")
+    mesh_scale: float = Field(1.0, gt=0, description="factor from mesh units to m")
+    density: float = Field(2650.0, gt=0, description="kg/m³")
+    volume: Optional[float] = Field(None, gt=0, description="scale the shape to this volume, m³")
+    equivalent_radius: Optional[float] = Field(None, gt=0, description="scale the shape to this equivalent radius, m")
+    node_count: Optional[int] = Field(None, ge=4, description="about this many surface nodes")
+    node_spacing: Optional[float] = Field(None, gt=0, description="node spacing, voxels (images) or m (shapes)")
+    position: Vec3 = Field(..., description="centre of mass, m")
+    orientation: Quat = Field((1.0, 0.0, 0.0, 0.0), description="quaternion w, x, y, z (body → world)")
+    velocity: Vec3 = Field((0.0, 0.0, 0.0), description="m/s")
+    angular_velocity: Vec3 = Field((0.0, 0.0, 0.0), description="rad/s, world frame")
+    fixed: bool = Field(False, description="the grain does not move")
+
+    @model_validator(mode="after")
+    def _shape_fields(self):
+        need = {"sphere": "radius", "box": "size", "ellipsoid": "semi_axes", "image": "file", "mesh": "file"}
+        key = need.get(self.shape)
+        if key and getattr(self, key) is None:
+            raise ValueError(f"shape '{self.shape}' needs '{key}'")
+        if self.shape == "image" and self.voxel_size is None:
+            raise ValueError("shape 'image' needs 'voxel_size' (m)")
+        if self.volume is not None and self.equivalent_radius is not None:
+            raise ValueError("give at most one of 'volume' and 'equivalent_radius'")
+        if sum(abs(c) for c in self.orientation) == 0:
+            raise ValueError("orientation must be a non-zero quaternion")
+        return self
+
+
+class GrainLattice(Section):
+    """Grains from the CT sample (or a shape list) placed on a loose lattice in a region."""
+
+    source: Literal["ct-sample"] = Field("ct-sample", description="where the shapes come from")
+    count: int = Field(..., ge=1, description="number of grains (shapes repeat as needed)")
+    region_min: Vec3 = Field(..., description="lower corner of the lattice region, m")
+    region_max: Vec3 = Field(..., description="upper corner of the lattice region, m")
+    voxel_size: float = Field(1.0e-4, gt=0, description="voxel size given to the CT sample, m")
+    equivalent_radius: Optional[float] = Field(None, gt=0, description="scale every shape to this equivalent radius, m")
+    density: float = Field(2650.0, gt=0, description="kg/m³")
+    node_spacing: Optional[float] = Field(None, gt=0, description="node spacing, voxels")
+    shapes: int = Field(20, ge=1, description="how many distinct CT grains to draw shapes from")
+    seed: int = Field(0, description="seed of the random shape choice and orientations")
+
+
+class Case(Section):
+    case: CaseSection
+    output: OutputSection = OutputSection()
+    run: RunSection = RunSection()
+    domain: DomainSection
+    dem: DemSection = DemSection()
+    grains: list[GrainSpec] = Field(default_factory=list)
+    grain_lattice: list[GrainLattice] = Field(default_factory=list)
+
+    @model_validator(mode="after")
+    def _some_grains(self):
+        if not self.grains and not self.grain_lattice:
+            raise ValueError("a DEM case needs [[grains]] or [[grain_lattice]]")
+        return self

@@ -1,0 +1,259 @@
+"""The run loop of a DEM case: snapshots, progress, checkpoints, stability guards, signals.
+
+``start(case, ...)`` checks everything that can be checked before a file is written (the case,
+the scene, initial overlaps), then creates the run directory; ``resume(run_dir)`` continues
+from its checkpoint so that the result is bitwise that of an uninterrupted run.
+"""
+
+from __future__ import annotations
+
+import math
+import signal
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+from ..case import loader
+from ..case.scene import build_scene
+from ..dem.solver import DemSolver
+from ..errors import InputError
+from . import checkpoint
+from .guards import UnstableRun, check_state
+from .output import RunDirectory, picture
+
+
+class Interrupted(Exception):
+    pass
+
+
+def _potential_energy(model, state) -> float:
+    g = np.asarray(model.params.gravity)
+    return float(-np.sum(model.grain_mass * (state.x @ g)))
+
+
+def check_initial_overlaps(solver, state, case, source):
+    """Overlaps at start larger than ``run.max_initial_overlap``·R_eq: InputError with the ids."""
+    model = solver.model
+    pairs, pover, wover = solver.overlaps(state)
+    req = np.array([model.shapes[s].equivalent_radius for s in model.grain_shape])
+    limit = case.run.max_initial_overlap
+    bad_pairs = [(int(i), int(j), float(d)) for (i, j), d in zip(pairs, pover)
+                 if d > limit * min(req[i], req[j])]
+    bad_walls = [(int(g), float(d)) for g, d in enumerate(wover) if d > limit * req[g]]
+    return bad_pairs, bad_walls
+
+
+def relax(solver, state, case, max_steps=20000):
+    """Separate overlapping grains: DEM without gravity, with viscous damping, velocities reset."""
+    p = solver.model.params
+    saved = (p.gravity, p.damping, p.damping_coefficient)
+    v0, L0 = state.v.copy(), state.L.copy()
+    p.gravity, p.damping, p.damping_coefficient = (0.0, 0.0, 0.0), "viscous", 0.5 / solver.dt / 100
+    solver.gravity = np.zeros(3)
+    try:
+        for _ in range(max_steps):
+            bad_pairs, bad_walls = check_initial_overlaps(solver, state, case, "")
+            if not bad_pairs and not bad_walls:
+                break
+            solver.step(state)
+    finally:
+        p.gravity, p.damping, p.damping_coefficient = saved
+        solver.gravity = np.asarray(p.gravity, float)
+    state.v[:], state.L[:] = v0, L0
+    solver.refresh_omega(state)
+    state.t, state.step = 0.0, 0
+    state.pairs = state.pairs[:0]
+    state.hist_start = state.hist_start[:1]
+    state.hist_ft = state.hist_ft[:0]
+    state.wall_ft[:] = 0.0
+
+
+class DemRun:
+    """A DEM case being run in ``run_dir``."""
+
+    def __init__(self, case, source, scene, run_dir: Path, resume_state=None, extra=None, parallel=None):
+        self.case = case
+        self.source = source
+        self.model = scene.model
+        self.solver = DemSolver(scene.model, parallel=parallel if parallel is not None else
+                                (None if case.run.parallel else False))
+        self.state = scene.state if resume_state is None else resume_state
+        self.every = case.output.every or case.case.t_end / 50
+        extra = extra or {}
+        self.snapshot = int(extra.get("snapshot", 0))
+        self.entries = [(float(t), str(f)) for t, f in zip(extra.get("pvd_t", []), extra.get("pvd_file", []))]
+        self.wall_before = float(extra.get("wall_time", 0.0))
+        self.pe0 = float(extra["pe0"]) if "pe0" in extra else _potential_energy(self.model, self.state)
+        self.out = RunDirectory(run_dir, resume=resume_state is not None)
+        self.interrupt = None
+
+    # --- schedule -----------------------------------------------------------------
+    def _next_time(self):
+        return self.snapshot * self.every
+
+    def _write_snapshot(self):
+        s, m = self.state, self.model
+        self.out.write_grains(s, self.solver.force)
+        self.out.write_energy(s.t, s.step, self.solver.kinetic_energy(s), _potential_energy(m, s),
+                              self.solver.report.max_overlap, self.solver.report.contact_nodes)
+        if self.case.output.vtk:
+            self.entries.append((s.t, self.out.write_vtk(self.snapshot, m, s)))
+            self.out.write_pvd(self.entries)
+        self.snapshot += 1
+
+    def _checkpoint(self, wall):
+        checkpoint.save(self.out.path, self.state, {
+            "snapshot": self.snapshot, "pvd_t": [e[0] for e in self.entries],
+            "pvd_file": np.array([e[1] for e in self.entries], dtype=str), "wall_time": wall, "pe0": self.pe0})
+
+    # --- loop ---------------------------------------------------------------------
+    def run(self, progress=None, max_steps=None) -> dict:
+        """Run to ``case.t_end`` (or ``max_steps`` more steps); returns the summary."""
+        m, s, solver = self.model, self.state, self.solver
+        t_end = self.case.case.t_end
+        dt = solver.dt
+        n_total = int(math.ceil(t_end / dt - 1e-9))
+        log = self.out.log
+        log.info("%s: %d grains, %d nodes, dt = %.4g s (%s), %d steps to t = %g s",
+                 self.case.case.name, m.n_grains, m.n_nodes, dt,
+                 "given" if m.params.dt is not None else "0.1·√(m/k_eff) estimate", n_total, t_end)
+        start = time.perf_counter()
+        last_ckpt = last_log = start
+        status, message = "completed", ""
+        handlers = self._install_signals()
+        steps_here = 0
+        try:
+            if s.step == 0 and self.snapshot == 0:
+                solver.overlaps(s)
+                self._write_snapshot()
+            while s.step < n_total:
+                if max_steps is not None and steps_here >= max_steps:
+                    status = "interrupted"
+                    message = f"stopped after {steps_here} steps as asked"
+                    break
+                solver.step(s)
+                steps_here += 1
+                check_state(s, solver, self.case)
+                if s.t >= self._next_time() - 1e-12 * t_end:
+                    self._write_snapshot()
+                now = time.perf_counter()
+                if progress is not None:
+                    progress(s.t, t_end, steps_here / max(now - start, 1e-9) * m.n_grains)
+                if now - last_log >= self.case.output.log_every:
+                    rate = steps_here / (now - start)
+                    eta = (n_total - s.step) / max(rate, 1e-12)
+                    log.info("t = %.5g / %g s, step %d, %.3g grain-steps/s, ETA %.0f s", s.t, t_end, s.step,
+                             rate * m.n_grains, eta)
+                    last_log = now
+                if now - last_ckpt >= 60.0 * self.case.run.checkpoint_minutes:
+                    self._checkpoint(self.wall_before + now - start)
+                    last_ckpt = now
+                if self.interrupt is not None:
+                    raise Interrupted(self.interrupt)
+        except UnstableRun as exc:
+            status, message = "unstable", str(exc)
+        except Interrupted as exc:
+            status, message = "interrupted", f"{exc}; resume with: sphidem run --resume {self.out.path}"
+        finally:
+            self._restore_signals(handlers)
+        if status == "completed" and self.entries and self.entries[-1][0] < s.t - 1e-12 * t_end:
+            self._write_snapshot()  # the final state is always in the tables and the VTK series
+        wall = self.wall_before + time.perf_counter() - start
+        self._checkpoint(wall)
+        summary = self._summary(status, message, wall, steps_here, time.perf_counter() - start)
+        self.out.write_summary(summary)
+        if status != "completed" or s.step >= n_total:
+            try:
+                picture(self.out.path, m, s, self.case.domain.size, self.case.case.name)
+            except Exception as exc:  # a picture must never lose a run
+                log.info("final picture failed: %s", exc)
+        log.info("%s at t = %.6g s, step %d%s", status, s.t, s.step, f": {message}" if message else "")
+        self.out.close()
+        return summary
+
+    def _summary(self, status, message, wall, steps_here, wall_here):
+        s, m = self.state, self.model
+        rate = steps_here / wall_here if wall_here > 0 else 0.0
+        return {
+            "status": status, "message": message, "case": self.case.case.name, "final_time": s.t,
+            "steps": s.step, "dt": self.solver.dt, "wall_time_s": wall, "grains": m.n_grains,
+            "nodes": m.n_nodes, "particles": {"fluid": 0, "grain_nodes": m.n_nodes},
+            "grain_steps_per_second": rate * m.n_grains, "node_steps_per_second": rate * m.n_nodes,
+            "kinetic_energy": self.solver.kinetic_energy(s),
+            "potential_energy_released": self.pe0 - _potential_energy(m, s),
+            "max_overlap": self.solver.report.max_overlap,
+        }
+
+    def _install_signals(self):
+        def handler(signum, frame):
+            self.interrupt = f"received {signal.Signals(signum).name} at step {self.state.step}"
+
+        old = {}
+        for sig in (signal.SIGINT, signal.SIGTERM):
+            try:
+                old[sig] = signal.signal(sig, handler)
+            except ValueError:  # not the main thread
+                pass
+        return old
+
+    @staticmethod
+    def _restore_signals(old):
+        for sig, h in old.items():
+            signal.signal(sig, h)
+
+
+def prepare(spec: str, sets=(), t_end=None, dp=None, out: str | None = None, parallel=None):
+    """Validate, build and check a case; nothing is written. Returns (case, source, scene, run_dir)."""
+    case, source, base = loader.load_case(spec, sets, dp=dp, t_end=t_end)
+    scene = build_scene(case, source, base)
+    solver = DemSolver(scene.model, parallel=parallel)
+    if not (solver.dt > 0 and math.isfinite(solver.dt)):
+        raise InputError(source, f"time step {solver.dt} is not usable", field="dem.dt")
+    _check_inside(scene, case, source)
+    bad_pairs, bad_walls = check_initial_overlaps(solver, scene.state, case, source)
+    if (bad_pairs or bad_walls) and case.run.relax_overlaps:
+        relax(solver, scene.state, case)
+        bad_pairs, bad_walls = check_initial_overlaps(solver, scene.state, case, source)
+    if bad_pairs or bad_walls:
+        parts = [f"grains {i} and {j} overlap by {d:.3g} m" for i, j, d in bad_pairs[:5]]
+        parts += [f"grain {g} overlaps a wall by {d:.3g} m" for g, d in bad_walls[:5]]
+        n = len(bad_pairs) + len(bad_walls)
+        raise InputError(source, "overlaps at start: " + "; ".join(parts) + (f" (and {n - 10} more)" if n > 10 else "")
+                         + " — move them apart or set run.relax_overlaps = true", field="grains")
+    run_dir = Path(out or case.output.dir or f"runs/{case.case.name}")
+    return case, source, scene, run_dir
+
+
+def _check_inside(scene, case, source):
+    size = np.asarray(case.domain.size)
+    x = scene.state.x
+    out = np.nonzero(np.any(x < 0, axis=1) | np.any(x > size, axis=1))[0]
+    if out.size:
+        raise InputError(source, f"grains {out[:10].tolist()} start outside the tank [0, {size.tolist()}] m",
+                         field="grains")
+
+
+def start(case, source, scene, run_dir: Path, parallel=None, progress=None, max_steps=None) -> dict:
+    if (run_dir / "summary.json").exists() or (run_dir / checkpoint.NAME).exists():
+        raise InputError(run_dir, "holds a run already: choose another --out, or --resume it")
+    run = DemRun(case, source, scene, run_dir, parallel=parallel)
+    (run_dir / "case.toml").write_text(f"# resolved from {source}\n" + loader.to_toml(case))
+    return run.run(progress, max_steps)
+
+
+def resume(run_dir: Path, parallel=None, progress=None, max_steps=None) -> dict:
+    run_dir = Path(run_dir)
+    if not (run_dir / checkpoint.NAME).exists():
+        raise InputError(run_dir, "no checkpoint.npz here to resume from")
+    case, source, base = loader.load_case(str(run_dir / "case.toml"))
+    scene = build_scene(case, source, base)
+    state, extra = checkpoint.load(run_dir)
+    run = DemRun(case, source, scene, run_dir, resume_state=state, extra=extra, parallel=parallel)
+    run.out.truncate_after(state.t)
+    run.solver.overlaps(state)  # forces of the checkpointed state for the next snapshot row
+    return run.run(progress, max_steps)
+
+
+__all__ = ["DemRun", "prepare", "resume", "start", "sys"]
