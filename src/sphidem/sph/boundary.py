@@ -33,6 +33,7 @@ from numba import prange
 
 from ..precision import INDEX, JIT, JIT_PARALLEL, REAL
 from .interaction import artificial_viscosity
+from .neighbours import REACH
 from .kernel import wendland_f, wendland_w
 
 FIXED_WALL = -1
@@ -164,10 +165,10 @@ def _mdbc_body(b, bx, bghost, fx, frho, fmass, origin, inv_cell, dims, f_start, 
     cx = min(max(int((gx - origin[0]) * inv_cell), 0), dims[0] - 1)
     cy = min(max(int((gy - origin[1]) * inv_cell), 0), dims[1] - 1)
     cz = min(max(int((gz - origin[2]) * inv_cell), 0), dims[2] - 1)
-    x0 = max(cx - dims[3], 0)
-    x1 = min(cx + dims[3], dims[0] - 1)
-    for zz in range(max(cz - dims[3], 0), min(cz + dims[3], dims[2] - 1) + 1):
-        for yy in range(max(cy - dims[3], 0), min(cy + dims[3], dims[1] - 1) + 1):
+    x0 = max(cx - REACH, 0)
+    x1 = min(cx + REACH, dims[0] - 1)
+    for zz in range(max(cz - REACH, 0), min(cz + REACH, dims[2] - 1) + 1):
+        for yy in range(max(cy - REACH, 0), min(cy + REACH, dims[1] - 1) + 1):
             base = dims[0] * (yy + dims[1] * zz)
             for k in range(f_start[base + x0], f_start[base + x1 + 1]):
                 j = f_order[k]
@@ -260,10 +261,10 @@ def _boundary_body(b, bx, bv, brho, bp, fx, fv, frho, fp, fmass,
     cx = min(max(int((xb - origin[0]) * inv_cell), 0), dims[0] - 1)
     cy = min(max(int((yb - origin[1]) * inv_cell), 0), dims[1] - 1)
     cz = min(max(int((zb - origin[2]) * inv_cell), 0), dims[2] - 1)
-    x0 = max(cx - dims[3], 0)
-    x1 = min(cx + dims[3], dims[0] - 1)
-    for zz in range(max(cz - dims[3], 0), min(cz + dims[3], dims[2] - 1) + 1):
-        for yy in range(max(cy - dims[3], 0), min(cy + dims[3], dims[1] - 1) + 1):
+    x0 = max(cx - REACH, 0)
+    x1 = min(cx + REACH, dims[0] - 1)
+    for zz in range(max(cz - REACH, 0), min(cz + REACH, dims[2] - 1) + 1):
+        for yy in range(max(cy - REACH, 0), min(cy + REACH, dims[1] - 1) + 1):
             base = dims[0] * (yy + dims[1] * zz)
             for k in range(f_start[base + x0], f_start[base + x1 + 1]):
                 j = f_order[k]

@@ -21,6 +21,7 @@ import numba
 from numba import prange
 
 from ..precision import JIT, JIT_PARALLEL
+from .neighbours import REACH
 from .kernel import wendland_f
 
 
@@ -74,10 +75,10 @@ def _fluid_body(i, fx, fv, frho, fp, fmass, bx, bv, brho, bp, bmass,
     cx = min(max(int((xi - origin[0]) * inv_cell), 0), dims[0] - 1)
     cy = min(max(int((yi - origin[1]) * inv_cell), 0), dims[1] - 1)
     cz = min(max(int((zi - origin[2]) * inv_cell), 0), dims[2] - 1)
-    x0 = max(cx - dims[3], 0)
-    x1 = min(cx + dims[3], dims[0] - 1)
-    for zz in range(max(cz - dims[3], 0), min(cz + dims[3], dims[2] - 1) + 1):
-        for yy in range(max(cy - dims[3], 0), min(cy + dims[3], dims[1] - 1) + 1):
+    x0 = max(cx - REACH, 0)
+    x1 = min(cx + REACH, dims[0] - 1)
+    for zz in range(max(cz - REACH, 0), min(cz + REACH, dims[2] - 1) + 1):
+        for yy in range(max(cy - REACH, 0), min(cy + REACH, dims[1] - 1) + 1):
             base = dims[0] * (yy + dims[1] * zz)
             # fluid neighbours
             for k in range(f_start[base + x0], f_start[base + x1 + 1]):

@@ -19,6 +19,11 @@ import numpy as np
 
 from ..precision import INDEX, JIT, REAL
 
+REACH = 2
+"""Cells searched on each side of a particle's cell: cells of 2h/REACH = h. A module constant,
+so that numba compiles the loops with a known trip count (a run-time reach made the passes
+about twice slower)."""
+
 
 @dataclass
 class CellGrid:
@@ -27,14 +32,16 @@ class CellGrid:
     origin: np.ndarray
     cell_size: float
     dims: np.ndarray
-    reach: int = 1
+    reach: int = REACH
 
     @classmethod
-    def covering(cls, lo, hi, radius, reach=1):
+    def covering(cls, lo, hi, radius, reach=REACH):
         """The smallest grid of cells of side ``radius/reach`` whose box contains [lo, hi].
 
         A point's neighbours within ``radius`` lie within ``reach`` cells of its own cell.
         """
+        if reach != REACH:
+            raise ValueError(f"the kernels are compiled for reach {REACH}")
         lo = np.asarray(lo, dtype=REAL)
         hi = np.asarray(hi, dtype=REAL)
         cell_size = radius / reach
@@ -104,15 +111,15 @@ def build_cell_list(x, grid):
 def row_ranges(px, py, pz, origin, inv_cell, dims, cell_start, out):
     """Fill ``out`` with the [start, end) ranges of ``order`` around a point.
 
-    ``dims`` is (nx, ny, nz, reach); ``out`` needs (2 reach + 1)² rows. Returns the number of
+    ``dims`` is (nx, ny, nz, reach); ``out`` needs (2 REACH + 1)² rows. Returns the number of
     ranges (fewer at the grid border).
     """
     cx, cy, cz = cell_coords(px, py, pz, origin, inv_cell, dims)
-    x0 = max(cx - dims[3], 0)
-    x1 = min(cx + dims[3], dims[0] - 1)
+    x0 = max(cx - REACH, 0)
+    x1 = min(cx + REACH, dims[0] - 1)
     k = 0
-    for zz in range(max(cz - dims[3], 0), min(cz + dims[3], dims[2] - 1) + 1):
-        for yy in range(max(cy - dims[3], 0), min(cy + dims[3], dims[1] - 1) + 1):
+    for zz in range(max(cz - REACH, 0), min(cz + REACH, dims[2] - 1) + 1):
+        for yy in range(max(cy - REACH, 0), min(cy + REACH, dims[1] - 1) + 1):
             base = dims[0] * (yy + dims[1] * zz)
             out[k, 0] = cell_start[base + x0]
             out[k, 1] = cell_start[base + x1 + 1]
@@ -123,7 +130,7 @@ def row_ranges(px, py, pz, origin, inv_cell, dims, cell_start, out):
 @numba.njit(**JIT)
 def _count_pairs(q, x, radius, origin, inv_cell, dims, cell_start, order, counts):
     r2max = radius * radius
-    rng = np.empty(((2 * dims[3] + 1) ** 2, 2), dtype=np.int64)
+    rng = np.empty(((2 * REACH + 1) ** 2, 2), dtype=np.int64)
     for i in range(q.shape[0]):
         nr = row_ranges(q[i, 0], q[i, 1], q[i, 2], origin, inv_cell, dims, cell_start, rng)
         c = 0
@@ -141,7 +148,7 @@ def _count_pairs(q, x, radius, origin, inv_cell, dims, cell_start, order, counts
 @numba.njit(**JIT)
 def _list_pairs(q, x, radius, origin, inv_cell, dims, cell_start, order, offsets, pairs):
     r2max = radius * radius
-    rng = np.empty(((2 * dims[3] + 1) ** 2, 2), dtype=np.int64)
+    rng = np.empty(((2 * REACH + 1) ** 2, 2), dtype=np.int64)
     for i in range(q.shape[0]):
         nr = row_ranges(q[i, 0], q[i, 1], q[i, 2], origin, inv_cell, dims, cell_start, rng)
         c = offsets[i]

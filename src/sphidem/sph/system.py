@@ -47,8 +47,7 @@ class FluidParameters:
     h_swl: still-water height for c0 (m), None = the fluid's height; resort_every: steps
     between re-sorting the fluid arrays by cell; parallel: prange kernels or their serial
     twins; mdbc_det_limit: |det| below which mDBC falls back to Shepard; dt_min: abort when
-    dt falls below this (s), None = 1e-4 × the first time step; cell_reach: cells of 2h/reach
-    (1: cells of 2h, 2: cells of h).
+    dt falls below this (s), None = 1e-4 × the first time step.
     """
 
     dp: float
@@ -66,7 +65,6 @@ class FluidParameters:
     parallel: bool = True
     mdbc_det_limit: float = 1e-3
     dt_min: float | None = None
-    cell_reach: int = 1
 
     def validate(self, source="FluidParameters"):
         """Raise :class:`~sphidem.errors.InputError` on a value the solver cannot use."""
@@ -85,8 +83,6 @@ class FluidParameters:
             raise InputError(source, "must be three numbers (m/s²)", field="gravity")
         if self.cfl > 1.0:
             raise InputError(source, f"must be ≤ 1, got {self.cfl}", field="cfl")
-        if int(self.cell_reach) not in (1, 2, 3):
-            raise InputError(source, f"must be 1, 2 or 3, got {self.cell_reach}", field="cell_reach")
         if int(self.resort_every) < 1:
             raise InputError(source, "must be ≥ 1", field="resort_every")
 
@@ -151,8 +147,7 @@ class FluidSystem:
         self.fluid_rho = np.ascontiguousarray(self.fluid_rho, dtype=REAL)
         self.fluid_id = np.arange(n, dtype=INDEX)
         self.fluid_acc = np.zeros((n, 3), REAL)
-        self.grid = CellGrid.covering(self.domain_lo, self.domain_hi, 2.0 * self.h,
-                                      reach=int(p.cell_reach))
+        self.grid = CellGrid.covering(self.domain_lo, self.domain_hi, 2.0 * self.h)
         if self.bound_rho is None:
             self.bound_rho = self._initial_bound_rho()
         self.bound_acc = np.zeros((len(self.bound), 3), REAL)

@@ -1,0 +1,109 @@
+"""Plots of the SPH validation runs against the reference data; prints the error tables.
+
+    .venv/bin/python docs/validation/sph/plot_validation.py
+
+Reads the CSVs written by run_surge_hydrostatic.py and run_lobovsky.py (this folder) and the
+reference data in tests/sph/data (copied with their source headers from shared/reference).
+"""
+
+import glob
+import os
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+DATA = os.path.join(HERE, "..", "..", "..", "tests", "sph", "data")
+
+
+def ref(name):
+    return np.loadtxt(os.path.join(DATA, name), delimiter=",", comments="#", skiprows=2)
+
+
+def hydrostatic():
+    fig, ax = plt.subplots(figsize=(4, 4))
+    for bc, m in (("dbc", "o"), ("mdbc", "s")):
+        f = os.path.join(HERE, f"hydrostatic_{bc}.csv")
+        if os.path.exists(f):
+            d = np.loadtxt(f, delimiter=",")
+            ax.plot(d[:, 1], d[:, 0], m, mfc="none", label=f"SPH {bc}")
+            ref_line = d
+    ax.plot(ref_line[:, 2], ref_line[:, 0], "k-", label="ρ0 g (H − z)")
+    ax.set_xlabel("p (Pa)")
+    ax.set_ylabel("z (m)")
+    ax.legend()
+    ax.set_title("still water, H = 0.1 m, dp = 1 cm")
+    fig.tight_layout()
+    fig.savefig(os.path.join(HERE, "hydrostatic_profile.png"), dpi=110)
+
+
+def surge():
+    fig, ax = plt.subplots(figsize=(5, 4))
+    mm = ref("martin_moyce_1952_surge_front_n2_2_a2.25in.csv")
+    mm1 = ref("martin_moyce_1952_surge_front_n2_2_a1.125in.csv")
+    ko = np.loadtxt(os.path.join(DATA, "koshizuka_oka_1996_surge_front.csv"), delimiter=",",
+                    comments="#", skiprows=2)
+    ax.plot(mm[:, 0], mm[:, 1], "ko", mfc="none", label="Martin & Moyce a = 2.25 in")
+    ax.plot(mm1[:, 0], mm1[:, 1], "k^", mfc="none", label="Martin & Moyce a = 1.125 in")
+    ax.plot(ko[:, 0], ko[:, 1], "kx", label="Koshizuka & Oka")
+    rows = []
+    for bc in ("dbc", "mdbc"):
+        f = os.path.join(HERE, f"surge_{bc}.csv")
+        if os.path.exists(f):
+            d = np.loadtxt(f, delimiter=",")
+            ax.plot(d[:, 0], d[:, 1], "-", label=f"SPH {bc}, a/dp = 16")
+            sel = mm[:, 0] <= 3.0
+            zs = np.interp(mm[sel, 0], d[:, 0], d[:, 1])
+            for t, zr, z in zip(mm[sel, 0], mm[sel, 1], zs):
+                rows.append((bc, t, zr, z, (z - zr) / zr))
+    ax.set_xlim(0, 3.2)
+    ax.set_ylim(0.8, 4)
+    ax.set_xlabel("T = t √(2g/a)")
+    ax.set_ylabel("Z = front / a")
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(os.path.join(HERE, "surge_front.png"), dpi=110)
+    with open(os.path.join(HERE, "surge_front_errors.csv"), "w") as f:
+        f.write("boundary,T,Z_martin_moyce,Z_sph,rel_error\n")
+        for r in rows:
+            f.write(f"{r[0]},{r[1]:.3f},{r[2]:.3f},{r[3]:.3f},{r[4]:+.3f}\n")
+
+
+def lobovsky():
+    runs = sorted(glob.glob(os.path.join(HERE, "lobovsky_*_probes.csv")))
+    if not runs:
+        return
+    H, g, rho = 0.3, 9.81, 1000.0
+    scale = np.sqrt(g / H)
+    fig, axs = plt.subplots(4, 2, figsize=(10, 11))
+    for i in range(4):
+        e = ref(f"lobovsky2014_H300_pressure_sensor{i + 1}.csv")
+        axs[i, 0].plot(e[:, 0], e[:, 1], "k-", lw=0.6, label="Lobovsky 2014")
+        e = ref(f"lobovsky2014_H300_water_level_H{i + 1}.csv")
+        axs[i, 1].plot(e[:, 0], e[:, 1], "k-", lw=0.8, label="Lobovsky 2014")
+    for f in runs:
+        tag = os.path.basename(f).replace("lobovsky_", "").replace("_probes.csv", "")
+        d = np.genfromtxt(f, delimiter=",", names=True)
+        T = d["t"] * scale
+        for i in range(4):
+            axs[i, 0].plot(T, d[f"p_sensor{i + 1}"] / (rho * g * H), lw=1, label=f"SPH {tag}")
+            axs[i, 1].plot(T, d[f"level_H{i + 1}"] / H, lw=1, label=f"SPH {tag}")
+    for i in range(4):
+        axs[i, 0].set_ylabel(f"sensor {i + 1}: p/ρgH")
+        axs[i, 1].set_ylabel(f"H{i + 1}: h/H")
+        axs[i, 0].set_xlim(0, 7.2)
+        axs[i, 1].set_xlim(0, 7.2)
+    axs[0, 0].legend(fontsize=7)
+    axs[3, 0].set_xlabel("T = t √(g/H)")
+    axs[3, 1].set_xlabel("T = t √(g/H)")
+    fig.tight_layout()
+    fig.savefig(os.path.join(HERE, "lobovsky_sensors_gauges.png"), dpi=100)
+
+
+if __name__ == "__main__":
+    hydrostatic()
+    surge()
+    lobovsky()

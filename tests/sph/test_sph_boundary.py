@@ -1,0 +1,80 @@
+"""Tank walls, the mDBC 4×4 solve and ghost interpolation, the per-body load reduction."""
+
+import numpy as np
+import pytest
+
+from sphidem.sph import hydrostatic_case
+from sphidem.sph.boundary import body_force_torque, solve4, tank_walls, wall_layers
+from sphidem.sph.neighbours import build_cell_list
+import sphidem.sph.boundary as bnd
+
+
+def test_solve4_matches_lapack():
+    rng = np.random.default_rng(5)
+    for _ in range(20):
+        a = rng.normal(size=(4, 4)) + 2 * np.eye(4)
+        b = rng.normal(size=4)
+        det, *x = solve4(*a.ravel(), *b)
+        assert det == pytest.approx(np.linalg.det(a), rel=1e-10)
+        np.testing.assert_allclose(x, np.linalg.solve(a, b), rtol=1e-9, atol=1e-12)
+
+
+def test_tank_walls_geometry():
+    dp = 0.01
+    size = np.array([0.1, 0.05, 0.08])
+    n = wall_layers(0.02, dp)
+    assert n == 4  # layers cover 2h = 4 dp
+    w = tank_walls(size, dp, n)
+    x = w.x
+    inside = np.all((x > 0) & (x < size), axis=1)
+    assert not inside.any()
+    assert x[:, 2].max() < size[2]  # open top
+    assert x[:, 2].min() == pytest.approx(-3.5 * dp)
+    # count: outer shell minus the interior, open at the top
+    assert len(w) == 18 * 13 * 12 - 10 * 5 * 8
+    # floor particles: ghost = mirror through z = 0, normal +z
+    floor = (x[:, 2] < 0) & np.all((x[:, :2] > 0) & (x[:, :2] < size[:2]), axis=1)
+    np.testing.assert_allclose(w.ghost[floor], x[floor] * [1, 1, -1])
+    np.testing.assert_allclose(w.normal[floor], np.tile([0, 0, 1.0], (floor.sum(), 1)))
+    # an edge particle mirrors through the edge
+    k = np.argmin(np.linalg.norm(x - [-0.005, 0.025, -0.005], axis=1))
+    np.testing.assert_allclose(w.ghost[k], [0.005, 0.025, 0.005])
+    assert np.all(w.body == -1)
+
+
+def test_mdbc_ghost_interpolation_is_exact_for_a_linear_field():
+    """A linear density field is reproduced at floor particles (first-order consistency)."""
+    case = hydrostatic_case(0.01, size=(0.1, 0.05, 0.2), depth=0.1, boundary="mdbc")
+    s = case.system
+    g = s.grid
+    rng = np.random.default_rng(0)
+    fx = s.fluid_x + rng.uniform(-1e-3, 1e-3, s.fluid_x.shape)
+    rho = 1003.0 + 20.0 * fx[:, 2] - 5.0 * fx[:, 0]
+    fs, fo = build_cell_list(fx, g)
+    out = np.zeros(s.n_bound)
+    bnd.mdbc_density_serial(s.bound.x, s.bound.ghost, fx, rho, s.fluid_mass, g.origin,
+                            g.inv_cell, g.dims4, fs, fo, s.h, s.a_d, 1000.0, 1e-3, out)
+    exact = 1003.0 + 20.0 * s.bound.x[:, 2] - 5.0 * s.bound.x[:, 0]
+    bx = s.bound.x
+    floor = (bx[:, 2] < 0) & np.all((bx[:, :2] > 0.02) & (bx[:, :2] < [0.08, 0.03]), axis=1)
+    assert floor.sum() > 10
+    np.testing.assert_allclose(out[floor], exact[floor], rtol=0, atol=1e-8)
+    # boundary particles far above the water have no fluid neighbour: ρ0
+    dry = bx[:, 2] > 0.1 + 2 * s.h + 0.01
+    assert dry.any() and np.all(out[dry] == 1000.0)
+
+
+def test_force_torque_reduction_by_body():
+    rng = np.random.default_rng(2)
+    n = 1000
+    x = rng.uniform(size=(n, 3))
+    acc = rng.normal(size=(n, 3))
+    body = rng.integers(-1, 3, size=n)
+    centres = rng.uniform(size=(3, 3))
+    f, t = body_force_torque(x, acc, 0.5, body, centres)
+    for k in range(3):
+        sel = body == k
+        fp = 0.5 * acc[sel]
+        np.testing.assert_allclose(f[k], fp.sum(axis=0), rtol=1e-12)
+        np.testing.assert_allclose(t[k], np.cross(x[sel] - centres[k], fp).sum(axis=0),
+                                   rtol=1e-10, atol=1e-12)

@@ -1,0 +1,22 @@
+"""The prange kernels and their serial twins give bitwise identical states."""
+
+import numba
+import numpy as np
+import pytest
+
+from sphidem.sph import dam_break_case
+
+
+@pytest.mark.parametrize("boundary", ["dbc", "mdbc"])
+def test_parallel_equals_serial_bitwise(boundary):
+    states = []
+    for parallel in (False, True):
+        case = dam_break_case(0.03, boundary=boundary, parallel=parallel, resort_every=3)
+        s = case.system
+        for _ in range(8):
+            s.step()
+        states.append((s.fluid_x.copy(), s.fluid_v.copy(), s.fluid_rho.copy(), s.bound_rho.copy(),
+                       s.bound_acc.copy(), s.t))
+    assert numba.get_num_threads() >= 1
+    for a, b in zip(*states):
+        assert np.array_equal(a, b)
