@@ -13,7 +13,7 @@ $(STAMP): pyproject.toml
 	touch $(STAMP)
 
 demo: $(STAMP)
-	$(BIN)/sphidem demo --out runs/demo
+	$(BIN)/sphidem run --out runs/demo
 
 test: $(STAMP)
 	$(BIN)/python -m pytest -q

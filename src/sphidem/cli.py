@@ -198,7 +198,9 @@ def run(
     else:
         spec = case or "demo"
         c, source, scene, run_dir = simulation.prepare(spec, sets, t_end=t_end, dp=dp, out=out, parallel=parallel)
-        log.info("%s: %d grains -> %s", source, scene.model.n_grains, run_dir)
+        n_grains = scene.model.n_grains if scene.model is not None else 0
+        n_fluid = scene.fluid.n_fluid if scene.fluid is not None else 0
+        log.info("%s: %d grains, %d fluid particles -> %s", source, n_grains, n_fluid, run_dir)
         if bar:
             bar.start()
         try:

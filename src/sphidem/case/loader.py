@@ -126,6 +126,8 @@ def load_case(spec: str, sets: list[str] = (), dp: float | None = None, t_end: f
     if t_end is not None:
         apply_set(raw, f"case.t_end={t_end!r}", source)
     if dp is not None:
+        if "fluid" not in raw:
+            raise InputError(source, "--dp given but the case has no [fluid] section", field="fluid.dp")
         apply_set(raw, f"fluid.dp={dp!r}", source)
     return validate(raw, source), source, base
 
@@ -143,6 +145,8 @@ def _fmt(v) -> str:
         return repr(v)
     if isinstance(v, str):
         return '"' + v.replace("\\", "\\\\").replace('"', '\\"') + '"'
+    if isinstance(v, dict):
+        return _fmt_table(v)
     if isinstance(v, (list, tuple)):
         return "[" + ", ".join(_fmt(x) for x in v) + "]"
     raise TypeError(type(v))
@@ -161,3 +165,7 @@ def _dump(data: dict) -> str:
                 lines += [f"{k} = {_fmt(v)}" for k, v in item.items()]
                 lines.append("")
     return "\n".join(lines)
+
+
+def _fmt_table(v: dict) -> str:
+    return "{ " + ", ".join(f"{k} = {_fmt(x)}" for k, x in v.items()) + " }"

@@ -22,6 +22,7 @@ class Scene:
     model: object
     state: object
     grain_names: list
+    fluid: object = None
 
 
 def _shape_of(spec: GrainSpec, source: str, base: Path | None, index: int):
@@ -111,6 +112,8 @@ def build_scene(case: Case, source: str, base: Path | None, parallel: bool | Non
             w.append((0.0, 0.0, 0.0))
             fixed.append(False)
             names.append(pool[int(which[n])].name)
+    if not shape_list:
+        return Scene(None, None, [])
     d = case.dem
     params = DemParameters(kn=d.kn, kt=d.kt, friction=d.friction, wall_friction=d.wall_friction,
                            restitution=d.restitution, per_area=d.per_area, gravity=tuple(d.gravity),

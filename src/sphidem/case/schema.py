@@ -113,6 +113,46 @@ class GrainLattice(Section):
     seed: int = Field(0, description="seed of the random shape choice and orientations")
 
 
+class FluidBlock(Section):
+    min: Vec3 = Field(..., description="lower corner of a region filled with water, m")
+    max: Vec3 = Field(..., description="upper corner, m")
+
+
+class FluidSection(Section):
+    density: float = Field(1000.0, gt=0, description="reference density ρ0, kg/m³")
+    viscosity: float = Field(0.0, ge=0, description="laminar kinematic viscosity ν, m²/s (0: artificial only)")
+    dp: float = Field(..., gt=0, description="particle spacing, m")
+    blocks: list[FluidBlock] = Field(..., min_length=1, description="regions filled with water")
+
+
+class SphSection(Section):
+    hdp: float = Field(2.0, gt=0, description="smoothing length h / dp")
+    coefsound: float = Field(20.0, ge=10, description="c0 / √(g H_swl)")
+    alpha: float = Field(0.01, ge=0, description="artificial viscosity α")
+    delta: float = Field(0.1, ge=0, description="Fourtakas density diffusion δ")
+    boundary: Literal["dbc", "mdbc"] = Field("dbc", description="wall treatment")
+    cfl: float = Field(0.2, gt=0, le=1, description="CFL number")
+    h_swl: Optional[float] = Field(None, gt=0, description="still-water height for c0, m (default: the fluid's height)")
+    resort_every: int = Field(10, ge=1, description="steps between re-sorting particles by cell")
+    headroom: float = Field(0.0, ge=0, description="height above the tank kept in the fluid grid, m")
+
+
+class ProbePoint(Section):
+    name: str
+    point: Vec3 = Field(..., description="m")
+
+
+class Gauge(Section):
+    name: str
+    xy: tuple[float, float] = Field(..., description="m")
+
+
+class ProbeSection(Section):
+    every: Optional[float] = Field(None, gt=0, description="s between probe samples (default output.every/10)")
+    pressure: list[ProbePoint] = Field(default_factory=list, description="pressure probes")
+    gauges: list[Gauge] = Field(default_factory=list, description="water-level gauges")
+
+
 class Case(Section):
     case: CaseSection
     output: OutputSection = OutputSection()
@@ -121,9 +161,12 @@ class Case(Section):
     dem: DemSection = DemSection()
     grains: list[GrainSpec] = Field(default_factory=list)
     grain_lattice: list[GrainLattice] = Field(default_factory=list)
+    fluid: Optional[FluidSection] = None
+    sph: SphSection = SphSection()
+    probes: ProbeSection = ProbeSection()
 
     @model_validator(mode="after")
-    def _some_grains(self):
-        if not self.grains and not self.grain_lattice:
-            raise ValueError("a DEM case needs [[grains]] or [[grain_lattice]]")
+    def _something(self):
+        if not self.grains and not self.grain_lattice and self.fluid is None:
+            raise ValueError("a case needs [fluid], [[grains]] or [[grain_lattice]]")
         return self

@@ -16,9 +16,11 @@ def save(run_dir: Path, state: DemState, extra: dict) -> Path:
     """Write ``checkpoint.npz`` via a temporary file and an atomic rename."""
     path = Path(run_dir) / NAME
     tmp = path.with_name(NAME + ".tmp")
-    arrays = {f"dem_{k}": getattr(state, k) for k in DemState.ARRAYS}
-    arrays["dem_t"] = np.array(state.t)
-    arrays["dem_step"] = np.array(state.step)
+    arrays = {}
+    if state is not None:
+        arrays = {f"dem_{k}": getattr(state, k) for k in DemState.ARRAYS}
+        arrays["dem_t"] = np.array(state.t)
+        arrays["dem_step"] = np.array(state.step)
     for k, v in extra.items():
         arrays[f"run_{k}"] = np.asarray(v)
     with open(tmp, "wb") as fh:
@@ -32,7 +34,37 @@ def save(run_dir: Path, state: DemState, extra: dict) -> Path:
 def load(run_dir: Path):
     """(DemState, extra dict) from ``run_dir/checkpoint.npz``."""
     with np.load(Path(run_dir) / NAME) as data:
-        state = DemState(**{k: data[f"dem_{k}"].copy() for k in DemState.ARRAYS},
-                         t=float(data["dem_t"]), step=int(data["dem_step"]))
+        state = None
+        if "dem_t" in data.files:
+            state = DemState(**{k: data[f"dem_{k}"].copy() for k in DemState.ARRAYS},
+                             t=float(data["dem_t"]), step=int(data["dem_step"]))
         extra = {k[4:]: data[k].copy() for k in data.files if k.startswith("run_")}
     return state, extra
+
+
+FLUID_ARRAYS = ("fluid_x", "fluid_v", "fluid_rho", "fluid_id", "fluid_acc", "bound_rho", "bound_acc", "bound_id")
+BOUND_FIELDS = ("x", "v", "normal", "ghost", "body")
+
+
+def fluid_arrays(fluid) -> dict:
+    """Everything of a FluidSystem that changes in time (arrays in their current order)."""
+    out = {f"f_{k}": getattr(fluid, k) for k in FLUID_ARRAYS}
+    out.update({f"fb_{k}": getattr(fluid.bound, k) for k in BOUND_FIELDS})
+    out["f_t"] = fluid.t
+    out["f_n_steps"] = fluid.n_steps
+    out["f_dt_first"] = fluid._dt_first if fluid._dt_first is not None else -1.0
+    return out
+
+
+def restore_fluid(fluid, extra: dict) -> None:
+    """Put the checkpointed fluid arrays back into a freshly built FluidSystem."""
+    from ..sph.boundary import BoundaryParticles
+
+    for k in FLUID_ARRAYS:
+        setattr(fluid, k, np.ascontiguousarray(extra[f"f_{k}"]))
+    fluid.bound = BoundaryParticles(*(np.ascontiguousarray(extra[f"fb_{k}"]) for k in BOUND_FIELDS))
+    fluid.t = float(extra["f_t"])
+    fluid.n_steps = int(extra["f_n_steps"])
+    dt_first = float(extra["f_dt_first"])
+    fluid._dt_first = None if dt_first < 0 else dt_first
+    fluid._bound_list = None

@@ -37,3 +37,20 @@ def check_state(state, solver, case) -> None:
         raise UnstableRun(f"{where}: a node overlap of {solver.report.max_overlap:.3g} m exceeds "
                           f"{OVERLAP_LIMIT:g} of the smallest equivalent radius ({rmin:.3g} m): the time step "
                           "is too large or the stiffness too low for these speeds")
+
+
+def check_fluid(fluid, case) -> None:
+    """Fluid particles leaving the domain (beyond the count/fraction limit), density out of range."""
+    where = f"step {fluid.n_steps}, t = {fluid.t:.6g} s"
+    x = fluid.fluid_x
+    out = np.any(x < fluid.domain_lo, axis=1) | np.any(x > fluid.domain_hi, axis=1)
+    n_out = int(out.sum())
+    if n_out > max(0, case.run.max_fluid_out_fraction * fluid.n_fluid):
+        raise UnstableRun(f"{where}: {n_out} fluid particles ({n_out / fluid.n_fluid:.2%}) left the domain "
+                          f"(limit {case.run.max_fluid_out_fraction:.2%}); ids {fluid.fluid_id[out][:10].tolist()}")
+    rho0 = fluid.params.rho0
+    bad = (fluid.fluid_rho < 0.5 * rho0) | (fluid.fluid_rho > 1.5 * rho0)
+    if bad.any():
+        raise UnstableRun(f"{where}: fluid density out of [0.5, 1.5]·ρ0 for {int(bad.sum())} particles "
+                          f"(ids {fluid.fluid_id[bad][:10].tolist()}, ρ from {fluid.fluid_rho.min():.4g} "
+                          f"to {fluid.fluid_rho.max():.4g} kg/m³)")

@@ -14,7 +14,8 @@ from ..sph.vtk_output import write_pvd
 
 GRAIN_COLUMNS = ("t", "id", "x", "y", "z", "qw", "qx", "qy", "qz", "vx", "vy", "vz", "wx", "wy", "wz",
                  "fx", "fy", "fz")
-ENERGY_COLUMNS = ("t", "step", "kinetic_energy", "potential_energy", "max_overlap", "contact_nodes")
+ENERGY_COLUMNS = ("t", "step", "kinetic_energy", "potential_energy", "max_overlap", "contact_nodes",
+                  "fluid_kinetic_energy")
 
 
 class RunDirectory:
@@ -40,27 +41,50 @@ class RunDirectory:
         self.log.removeHandler(self._handler)
         self._handler.close()
 
+    def start_probes(self, pressure_names, gauge_names) -> None:
+        with open(self.path / "probes.csv", "w", newline="") as fh:
+            csv.writer(fh).writerow(["t"] + [f"p_{n}" for n in pressure_names] + [f"level_{n}" for n in gauge_names])
+
+    def write_probes(self, t, values) -> None:
+        with open(self.path / "probes.csv", "a", newline="") as fh:
+            csv.writer(fh).writerow([f"{t:.9g}"] + [f"{v:.9g}" for v in values])
+
     def truncate_after(self, t: float) -> None:
         """On resume: drop table rows written after the checkpoint time ``t``."""
-        for name in ("grains.csv", "energy.csv"):
+        for name in ("grains.csv", "energy.csv", "probes.csv"):
             path = self.path / name
+            if not path.exists():
+                continue
             rows = list(csv.reader(open(path)))
             keep = [rows[0]] + [r for r in rows[1:] if float(r[0]) <= t + 1e-12]
             with open(path, "w", newline="") as fh:
                 csv.writer(fh).writerows(keep)
 
-    def write_grains(self, state, force) -> None:
+    def write_grains(self, state, force, t=None) -> None:
         g = state.x.shape[0]
+        t = state.t if t is None else t
         with open(self.path / "grains.csv", "a", newline="") as fh:
             w = csv.writer(fh)
             for i in range(g):
-                w.writerow([f"{state.t:.9g}", i, *(f"{c:.9g}" for c in state.x[i]), *(f"{c:.9g}" for c in state.q[i]),
+                w.writerow([f"{t:.9g}", i, *(f"{c:.9g}" for c in state.x[i]), *(f"{c:.9g}" for c in state.q[i]),
                             *(f"{c:.9g}" for c in state.v[i]), *(f"{c:.9g}" for c in state.omega[i]),
                             *(f"{c:.9g}" for c in force[i])])
 
-    def write_energy(self, t, step, ke, pe, max_overlap, contact_nodes) -> None:
+    def write_energy(self, t, step, ke, pe, max_overlap, contact_nodes, fluid_ke=0.0) -> None:
         with open(self.path / "energy.csv", "a", newline="") as fh:
-            csv.writer(fh).writerow([f"{t:.9g}", step, f"{ke:.9g}", f"{pe:.9g}", f"{max_overlap:.6g}", contact_nodes])
+            csv.writer(fh).writerow([f"{t:.9g}", step, f"{ke:.9g}", f"{pe:.9g}", f"{max_overlap:.6g}", contact_nodes,
+                                     f"{fluid_ke:.9g}"])
+
+    def write_fluid_vtk(self, index: int, fluid) -> str:
+        """Fluid particles with velocity, pressure, density (.vtp)."""
+        from ..sph.vtk_output import write_vtp
+
+        name = f"fluid_{index:05d}.vtp"
+        v = fluid.fluid_v
+        write_vtp(self.path / "vtk" / name, fluid.fluid_x, {
+            "velocity": v, "pressure": fluid.fluid_pressure(), "density": fluid.fluid_rho,
+            "kinetic_energy": 0.5 * fluid.fluid_mass * np.einsum("ij,ij->i", v, v), "id": fluid.fluid_id})
+        return f"vtk/{name}"
 
     def write_vtk(self, index: int, model, state) -> str:
         """Grain surfaces moved by their poses, one .vtu per snapshot (cell data: grain id)."""
@@ -85,7 +109,11 @@ class RunDirectory:
         return f"vtk/{name}"
 
     def write_pvd(self, entries) -> None:
-        write_pvd(self.path / "grains.pvd", entries)
+        """grains.pvd and fluid.pvd from entries (t, 'file|file')."""
+        for prefix in ("grains", "fluid"):
+            sel = [(t, f) for t, files in entries for f in files.split("|") if f.startswith(f"vtk/{prefix}_")]
+            if sel:
+                write_pvd(self.path / f"{prefix}.pvd", sel)
 
     def write_summary(self, summary: dict) -> None:
         tmp = self.path / "summary.json.tmp"
@@ -93,22 +121,33 @@ class RunDirectory:
         tmp.replace(self.path / "summary.json")
 
 
-def picture(run_dir: Path, model, state, domain_size, title: str) -> Path:
-    """PNG of the final state: every grain's nodes (coloured by grain) in the tank, and the
-    energy history beside it."""
+def picture(run_dir: Path, model, state, domain_size, title: str, fluid=None, t=None) -> Path:
+    """PNG of the final state: fluid particles (coloured by speed) and every grain's nodes in
+    the tank, and the energy history beside it."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    rot = rotation_matrices(state.q)
+    t = state.t if t is None else t
     fig = plt.figure(figsize=(12, 5.5))
     ax = fig.add_subplot(1, 2, 1, projection="3d")
-    cmap = plt.get_cmap("tab20")
-    for g in range(model.n_grains):
-        s = model.shapes[model.grain_shape[g]]
-        p = state.x[g] + s.nodes @ rot[g].T
-        ax.scatter(p[:, 0], p[:, 1], p[:, 2], s=0.6, color=cmap(g % 20), depthshade=True, linewidths=0)
+    if fluid is not None and fluid.n_fluid:
+        step = max(1, fluid.n_fluid // 40000)
+        x = fluid.fluid_x[::step]
+        speed = np.linalg.norm(fluid.fluid_v[::step], axis=1)
+        sc = ax.scatter(x[:, 0], x[:, 1], x[:, 2], s=1.0, c=speed, cmap="viridis", alpha=0.5, linewidths=0,
+                        vmin=0.0, vmax=max(float(speed.max()), 1e-6))
+        fig.colorbar(sc, ax=ax, shrink=0.5, label="fluid speed (m/s)")
+    n_grains = 0
+    if model is not None:
+        rot = rotation_matrices(state.q)
+        cmap = plt.get_cmap("tab20")
+        n_grains = model.n_grains
+        for g in range(model.n_grains):
+            s = model.shapes[model.grain_shape[g]]
+            p = state.x[g] + s.nodes @ rot[g].T
+            ax.scatter(p[:, 0], p[:, 1], p[:, 2], s=0.8, color=cmap(g % 20), depthshade=True, linewidths=0)
     lx, ly, lz = domain_size
     for xs, ys, zs in _box_edges(lx, ly, lz):
         ax.plot(xs, ys, zs, color="0.4", lw=0.8)
@@ -116,16 +155,22 @@ def picture(run_dir: Path, model, state, domain_size, title: str) -> Path:
     ax.set_xlabel("x (m)")
     ax.set_ylabel("y (m)")
     ax.set_zlabel("z (m)")
-    ax.set_title(f"{title}: t = {state.t:.4g} s, {model.n_grains} grains", fontsize=10)
+    ax.set_title(f"{title}: t = {t:.4g} s, {n_grains} grains", fontsize=10)
     energy = np.genfromtxt(Path(run_dir) / "energy.csv", delimiter=",", names=True)
     ax2 = fig.add_subplot(1, 2, 2)
     if energy.size > 1:
-        ax2.semilogy(energy["t"], np.maximum(energy["kinetic_energy"], 1e-30), label="kinetic energy")
-        released = energy["potential_energy"][0] - energy["potential_energy"]
-        ax2.semilogy(energy["t"], np.maximum(released, 1e-30), label="potential energy released")
+        # settling runs span decades: log scale; with fluid, linear
+        plot = ax2.plot if fluid is not None else ax2.semilogy
+        floor = 0.0 if fluid is not None else 1e-30
+        if model is not None:
+            plot(energy["t"], np.maximum(energy["kinetic_energy"], floor), label="grain kinetic energy")
+            released = energy["potential_energy"][0] - energy["potential_energy"]
+            plot(energy["t"], np.maximum(released, floor), label="grain potential energy released")
+        if fluid is not None:
+            plot(energy["t"], energy["fluid_kinetic_energy"], label="fluid kinetic energy")
         ax2.set_xlabel("t (s)")
         ax2.set_ylabel("J")
-        ax2.legend()
+        ax2.legend(fontsize=8)
         ax2.grid(alpha=0.3)
         ax2.set_title("energy", fontsize=10)
     out = Path(run_dir) / "final.png"

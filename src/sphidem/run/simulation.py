@@ -16,11 +16,14 @@ from pathlib import Path
 import numpy as np
 
 from ..case import loader
+from ..case.fluid_scene import build_fluid
 from ..case.scene import build_scene
 from ..dem.solver import DemSolver
 from ..errors import InputError
 from . import checkpoint
-from .guards import UnstableRun, check_state
+from ..sph.system import FluidInstabilityError
+from .guards import UnstableRun, check_fluid, check_state
+from .case_plots import case_plots
 from .output import RunDirectory, picture
 
 
@@ -71,23 +74,66 @@ def relax(solver, state, case, max_steps=20000):
 
 
 class DemRun:
-    """A DEM case being run in ``run_dir``."""
+    """A case being run in ``run_dir``: DEM only, fluid only, or coupled."""
 
-    def __init__(self, case, source, scene, run_dir: Path, resume_state=None, extra=None, parallel=None):
+    def __init__(self, case, source, scene, run_dir: Path, resume_state=None, extra=None, parallel=None,
+                 resuming: bool = False):
         self.case = case
         self.source = source
         self.model = scene.model
-        self.solver = DemSolver(scene.model, parallel=parallel if parallel is not None else
-                                (None if case.run.parallel else False))
         self.state = scene.state if resume_state is None else resume_state
+        resuming = resuming or resume_state is not None
+        self.solver = None
+        if self.model is not None:
+            self.solver = DemSolver(scene.model, parallel=parallel if parallel is not None else
+                                    (None if case.run.parallel else False))
+        self.fluid = scene.fluid
+        self.coupled = None
+        if self.fluid is not None and self.model is not None:
+            from ..coupling import CoupledSystem
+            from ..sph import wall_layers
+
+            layers = wall_layers(self.fluid.h, self.fluid.params.dp)
+            self.coupled = CoupledSystem(self.fluid, self.solver, self.state, layers)
+        if resuming and self.fluid is not None:
+            checkpoint.restore_fluid(self.fluid, extra)
+            if self.coupled is not None:
+                self.coupled.place_particles()
         self.every = case.output.every or case.case.t_end / 50
         extra = extra or {}
         self.snapshot = int(extra.get("snapshot", 0))
         self.entries = [(float(t), str(f)) for t, f in zip(extra.get("pvd_t", []), extra.get("pvd_file", []))]
         self.wall_before = float(extra.get("wall_time", 0.0))
-        self.pe0 = float(extra["pe0"]) if "pe0" in extra else _potential_energy(self.model, self.state)
-        self.out = RunDirectory(run_dir, resume=resume_state is not None)
+        self.pe0 = float(extra["pe0"]) if "pe0" in extra else self._potential()
+        self.out = RunDirectory(run_dir, resume=resuming)
+        pr = case.probes
+        self.probe_points = np.array([q.point for q in pr.pressure], float).reshape(-1, 3)
+        self.gauge_xy = np.array([q.xy for q in pr.gauges], float).reshape(-1, 2)
+        self.has_probes = self.fluid is not None and (len(pr.pressure) or len(pr.gauges))
+        self.probe_every = pr.every or (self.every / 10)
+        self.probe_index = int(extra.get("probe_index", 0))
+        if self.has_probes and not resuming:
+            self.out.start_probes([q.name for q in pr.pressure], [q.name for q in pr.gauges])
         self.interrupt = None
+
+    def _potential(self):
+        return _potential_energy(self.model, self.state) if self.model is not None else 0.0
+
+    @property
+    def t(self):
+        return self.fluid.t if self.fluid is not None else self.state.t
+
+    @property
+    def steps(self):
+        return self.fluid.n_steps if self.fluid is not None else self.state.step
+
+    def _advance(self):
+        if self.coupled is not None:
+            return self.coupled.step()
+        if self.fluid is not None:
+            return self.fluid.step()
+        self.solver.step(self.state)
+        return self.solver.dt
 
     # --- schedule -----------------------------------------------------------------
     def _next_time(self):
@@ -95,57 +141,89 @@ class DemRun:
 
     def _write_snapshot(self):
         s, m = self.state, self.model
-        self.out.write_grains(s, self.solver.force)
-        self.out.write_energy(s.t, s.step, self.solver.kinetic_energy(s), _potential_energy(m, s),
-                              self.solver.report.max_overlap, self.solver.report.contact_nodes)
+        t = self.t
+        fluid_ke = self.fluid.kinetic_energy() if self.fluid is not None else 0.0
+        if m is not None:
+            self.out.write_grains(s, self.solver.force, t)
+            self.out.write_energy(t, self.steps, self.solver.kinetic_energy(s), _potential_energy(m, s),
+                                  self.solver.report.max_overlap, self.solver.report.contact_nodes, fluid_ke)
+        else:
+            self.out.write_energy(t, self.steps, 0.0, 0.0, 0.0, 0, fluid_ke)
         if self.case.output.vtk:
-            self.entries.append((s.t, self.out.write_vtk(self.snapshot, m, s)))
+            files = []
+            if m is not None:
+                files.append(self.out.write_vtk(self.snapshot, m, s))
+            if self.fluid is not None:
+                files.append(self.out.write_fluid_vtk(self.snapshot, self.fluid))
+            self.entries.append((t, "|".join(files)))
             self.out.write_pvd(self.entries)
         self.snapshot += 1
 
+    def _probe(self):
+        from ..sph.probes import probe_pressure, water_level
+
+        while self.has_probes and self.t >= self.probe_index * self.probe_every - 1e-12:
+            values = []
+            if len(self.probe_points):
+                values += [float(v) for v in probe_pressure(self.fluid, self.probe_points)]
+            if len(self.gauge_xy):
+                values += [float(v) for v in water_level(self.fluid, self.gauge_xy, float(self.case.domain.size[2]))]
+            self.out.write_probes(self.t, values)
+            self.probe_index = int(self.t / self.probe_every) + 1
+
     def _checkpoint(self, wall):
-        checkpoint.save(self.out.path, self.state, {
+        extra = checkpoint.fluid_arrays(self.fluid) if self.fluid is not None else {}
+        extra["probe_index"] = self.probe_index
+        checkpoint.save(self.out.path, self.state, {**extra,
             "snapshot": self.snapshot, "pvd_t": [e[0] for e in self.entries],
             "pvd_file": np.array([e[1] for e in self.entries], dtype=str), "wall_time": wall, "pe0": self.pe0})
 
     # --- loop ---------------------------------------------------------------------
     def run(self, progress=None, max_steps=None) -> dict:
         """Run to ``case.t_end`` (or ``max_steps`` more steps); returns the summary."""
-        m, s, solver = self.model, self.state, self.solver
+        m, solver = self.model, self.solver
         t_end = self.case.case.t_end
-        dt = solver.dt
-        n_total = int(math.ceil(t_end / dt - 1e-9))
         log = self.out.log
-        log.info("%s: %d grains, %d nodes, dt = %.4g s (%s), %d steps to t = %g s",
-                 self.case.case.name, m.n_grains, m.n_nodes, dt,
-                 "given" if m.params.dt is not None else "0.1·√(m/k_eff) estimate", n_total, t_end)
+        parts = []
+        if m is not None:
+            parts.append(f"{m.n_grains} grains, {m.n_nodes} nodes, DEM dt = {solver.dt:.4g} s "
+                         f"({'given' if m.params.dt is not None else '0.1·√(m/k_eff) estimate'})")
+        if self.fluid is not None:
+            parts.append(f"{self.fluid.n_fluid} fluid and {self.fluid.n_bound} boundary particles, "
+                         f"dp = {self.fluid.params.dp:g} m, h = {self.fluid.h:.4g} m, c0 = {self.fluid.c0:.4g} m/s, "
+                         f"{self.fluid.params.boundary}")
+        log.info("%s: %s; to t = %g s", self.case.case.name, "; ".join(parts), t_end)
         start = time.perf_counter()
         last_ckpt = last_log = start
         status, message = "completed", ""
         handlers = self._install_signals()
         steps_here = 0
+        work = self._work_per_step()
         try:
-            if s.step == 0 and self.snapshot == 0:
-                solver.overlaps(s)
+            if self.steps == 0 and self.snapshot == 0:
+                if solver is not None:
+                    solver.overlaps(self.state)
                 self._write_snapshot()
-            while s.step < n_total:
+                self._probe()
+            while self.t < t_end - 1e-9 * t_end:
                 if max_steps is not None and steps_here >= max_steps:
                     status = "interrupted"
                     message = f"stopped after {steps_here} steps as asked"
                     break
-                solver.step(s)
+                self._advance()
                 steps_here += 1
-                check_state(s, solver, self.case)
-                if s.t >= self._next_time() - 1e-12 * t_end:
+                self._guard()
+                self._probe()
+                if self.t >= self._next_time() - 1e-12 * t_end:
                     self._write_snapshot()
                 now = time.perf_counter()
                 if progress is not None:
-                    progress(s.t, t_end, steps_here / max(now - start, 1e-9) * m.n_grains)
+                    progress(self.t, t_end, steps_here / max(now - start, 1e-9) * work)
                 if now - last_log >= self.case.output.log_every:
                     rate = steps_here / (now - start)
-                    eta = (n_total - s.step) / max(rate, 1e-12)
-                    log.info("t = %.5g / %g s, step %d, %.3g grain-steps/s, ETA %.0f s", s.t, t_end, s.step,
-                             rate * m.n_grains, eta)
+                    eta = (t_end - self.t) / max(self.t - self._t_start, 1e-30) * (now - start)
+                    log.info("t = %.5g / %g s, step %d, %.3g %s/s, ETA %.0f s", self.t, t_end, self.steps,
+                             rate * work, self._unit(), eta)
                     last_log = now
                 if now - last_ckpt >= 60.0 * self.case.run.checkpoint_minutes:
                     self._checkpoint(self.wall_before + now - start)
@@ -154,37 +232,65 @@ class DemRun:
                     raise Interrupted(self.interrupt)
         except UnstableRun as exc:
             status, message = "unstable", str(exc)
+        except FluidInstabilityError as exc:
+            status, message = "unstable", str(exc)
         except Interrupted as exc:
             status, message = "interrupted", f"{exc}; resume with: sphidem run --resume {self.out.path}"
         finally:
             self._restore_signals(handlers)
-        if status == "completed" and self.entries and self.entries[-1][0] < s.t - 1e-12 * t_end:
+        if status == "completed" and self.entries and self.entries[-1][0] < self.t - 1e-12 * t_end:
             self._write_snapshot()  # the final state is always in the tables and the VTK series
         wall = self.wall_before + time.perf_counter() - start
         self._checkpoint(wall)
         summary = self._summary(status, message, wall, steps_here, time.perf_counter() - start)
-        self.out.write_summary(summary)
-        if status != "completed" or s.step >= n_total:
+        if status == "completed":
             try:
-                picture(self.out.path, m, s, self.case.domain.size, self.case.case.name)
+                summary["reference"] = case_plots(self.out.path, self.case)
+            except Exception as exc:  # a plot must never lose a run
+                log.info("reference plot failed: %s", exc)
+        self.out.write_summary(summary)
+        if status != "interrupted" or message.startswith("received"):
+            try:
+                picture(self.out.path, m, self.state, self.case.domain.size, self.case.case.name, self.fluid, self.t)
             except Exception as exc:  # a picture must never lose a run
                 log.info("final picture failed: %s", exc)
-        log.info("%s at t = %.6g s, step %d%s", status, s.t, s.step, f": {message}" if message else "")
+        log.info("%s at t = %.6g s, step %d%s", status, self.t, self.steps, f": {message}" if message else "")
         self.out.close()
         return summary
 
+    _t_start = 0.0
+
+    def _work_per_step(self):
+        if self.fluid is not None:
+            return self.fluid.n_fluid
+        return self.model.n_grains
+
+    def _unit(self):
+        return "particle-steps" if self.fluid is not None else "grain-steps"
+
+    def _guard(self):
+        if self.model is not None:
+            check_state(self.state, self.solver, self.case)
+        if self.fluid is not None:
+            check_fluid(self.fluid, self.case)
+
     def _summary(self, status, message, wall, steps_here, wall_here):
-        s, m = self.state, self.model
+        s, m, f = self.state, self.model, self.fluid
         rate = steps_here / wall_here if wall_here > 0 else 0.0
-        return {
-            "status": status, "message": message, "case": self.case.case.name, "final_time": s.t,
-            "steps": s.step, "dt": self.solver.dt, "wall_time_s": wall, "grains": m.n_grains,
-            "nodes": m.n_nodes, "particles": {"fluid": 0, "grain_nodes": m.n_nodes},
-            "grain_steps_per_second": rate * m.n_grains, "node_steps_per_second": rate * m.n_nodes,
-            "kinetic_energy": self.solver.kinetic_energy(s),
-            "potential_energy_released": self.pe0 - _potential_energy(m, s),
-            "max_overlap": self.solver.report.max_overlap,
-        }
+        out = {"status": status, "message": message, "case": self.case.case.name, "final_time": self.t,
+               "steps": self.steps, "wall_time_s": wall,
+               "particles": {"fluid": f.n_fluid if f else 0, "boundary": f.n_bound if f else 0,
+                             "grain_nodes": m.n_nodes if m else 0},
+               "grains": m.n_grains if m else 0}
+        if m is not None:
+            out.update({"dt": self.solver.dt, "nodes": m.n_nodes, "grain_steps_per_second": rate * m.n_grains,
+                        "node_steps_per_second": rate * m.n_nodes, "kinetic_energy": self.solver.kinetic_energy(s),
+                        "potential_energy_released": self.pe0 - _potential_energy(m, s),
+                        "max_overlap": self.solver.report.max_overlap})
+        if f is not None:
+            out.update({"dp": f.params.dp, "fluid_kinetic_energy": f.kinetic_energy(),
+                        "particle_steps_per_second": rate * f.n_fluid, "boundary": f.params.boundary})
+        return out
 
     def _install_signals(self):
         def handler(signum, frame):
@@ -208,6 +314,9 @@ def prepare(spec: str, sets=(), t_end=None, dp=None, out: str | None = None, par
     """Validate, build and check a case; nothing is written. Returns (case, source, scene, run_dir)."""
     case, source, base = loader.load_case(spec, sets, dp=dp, t_end=t_end)
     scene = build_scene(case, source, base)
+    if scene.model is None:
+        scene.fluid = build_fluid(case, source)
+        return case, source, scene, Path(out or case.output.dir or f"runs/{case.case.name}")
     solver = DemSolver(scene.model, parallel=parallel)
     if not (solver.dt > 0 and math.isfinite(solver.dt)):
         raise InputError(source, f"time step {solver.dt} is not usable", field="dem.dt")
@@ -222,6 +331,8 @@ def prepare(spec: str, sets=(), t_end=None, dp=None, out: str | None = None, par
         n = len(bad_pairs) + len(bad_walls)
         raise InputError(source, "overlaps at start: " + "; ".join(parts) + (f" (and {n - 10} more)" if n > 10 else "")
                          + " — move them apart or set run.relax_overlaps = true", field="grains")
+    if case.fluid is not None:
+        scene.fluid = build_fluid(case, source, scene.model, scene.state)
     run_dir = Path(out or case.output.dir or f"runs/{case.case.name}")
     return case, source, scene, run_dir
 
@@ -249,10 +360,15 @@ def resume(run_dir: Path, parallel=None, progress=None, max_steps=None) -> dict:
         raise InputError(run_dir, "no checkpoint.npz here to resume from")
     case, source, base = loader.load_case(str(run_dir / "case.toml"))
     scene = build_scene(case, source, base)
+    if case.fluid is not None:
+        scene.fluid = build_fluid(case, source, scene.model, scene.state)
     state, extra = checkpoint.load(run_dir)
-    run = DemRun(case, source, scene, run_dir, resume_state=state, extra=extra, parallel=parallel)
-    run.out.truncate_after(state.t)
-    run.solver.overlaps(state)  # forces of the checkpointed state for the next snapshot row
+    if scene.model is None:
+        state = None
+    run = DemRun(case, source, scene, run_dir, resume_state=state, extra=extra, parallel=parallel, resuming=True)
+    run.out.truncate_after(run.t)
+    if run.solver is not None:
+        run.solver.overlaps(run.state)  # forces of the checkpointed state for the next snapshot row
     return run.run(progress, max_steps)
 
 

@@ -1,0 +1,117 @@
+"""The two-way SPH–iDEM step (DESIGN §6; paper §2.3, eqs 15-21, Fig. 4).
+
+Per SPH step of length dt (symplectic, like DualSPHysics floating bodies):
+
+1. predictor forces at n (grains at pose n) → fluid load F_n, T_n on each grain
+   (Σ m_p a_p over its boundary particles, torque about its centre; eqs 15-17);
+2. the grains advance dt/2 from state n by DEM sub-steps (grain–grain and grain–wall
+   contacts, gravity, the fluid load held) → pose n+½; their boundary particles follow;
+3. corrector forces at n+½ → fluid load F_{n+½}, T_{n+½};
+4. the grains advance dt from state n (restored) with F_{n+½} → state n+1.
+
+Buoyancy is not added: it comes out of the pressure on the boundary particles. Boundary
+particles of two grains do not interact (the SPH passes gather over fluid neighbours only);
+grains touch only through the DEM.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ..dem.rigid_motion import rotation_matrices
+from ..precision import INDEX, REAL
+from ..sph.boundary import BoundaryParticles
+from .grain_particles import place, sample_shell
+
+
+class CoupledSystem:
+    """A :class:`~sphidem.sph.FluidSystem` and a DEM (solver + state) stepped together."""
+
+    def __init__(self, fluid, dem_solver, dem_state, n_layers: int):
+        self.fluid = fluid
+        self.dem = dem_solver
+        self.state = dem_state
+        model = dem_solver.model
+        dp = fluid.params.dp
+        shells = [sample_shell(s, dp, n_layers) for s in model.shapes]
+        body_x, body_n, body_g, grain = [], [], [], []
+        for g in range(model.n_grains):
+            sh = shells[model.grain_shape[g]]
+            body_x.append(sh.x)
+            body_n.append(sh.normal)
+            body_g.append(sh.ghost)
+            grain.append(np.full(len(sh.x), g, INDEX))
+        self.body_x = np.ascontiguousarray(np.concatenate(body_x), REAL)
+        self.body_n = np.ascontiguousarray(np.concatenate(body_n), REAL)
+        self.body_g = np.ascontiguousarray(np.concatenate(body_g), REAL)
+        grain = np.concatenate(grain)
+        n = len(grain)
+        n_walls = len(fluid.bound)
+        particles = BoundaryParticles(x=np.zeros((n, 3), REAL), v=np.zeros((n, 3), REAL),
+                                      normal=np.zeros((n, 3), REAL), ghost=np.zeros((n, 3), REAL), body=grain)
+        fluid.add_boundary_particles(particles)
+        # where the k-th grain particle sits in the (cell-sorted) boundary arrays
+        sys_index = np.empty(n, INDEX)
+        ids = fluid.bound_id
+        mask = ids >= n_walls
+        sys_index[ids[mask] - n_walls] = np.nonzero(mask)[0]
+        self.sys_index = sys_index
+        self.grain_of = grain
+        self.n_grain_particles = n
+        self.load_force = np.zeros((model.n_grains, 3), REAL)
+        self.load_torque = np.zeros((model.n_grains, 3), REAL)
+        self._saved = None
+        self.place_particles()
+        fluid._bound_list = None
+        fluid.boundary_update = self._boundary_update
+
+    # ------------------------------------------------------------------ grains → fluid
+    def place_particles(self) -> None:
+        """Boundary particles at the grains' current poses, with the rigid velocity."""
+        s = self.state
+        b = self.fluid.bound
+        place(self.sys_index, self.grain_of, self.body_x, self.body_n, self.body_g, s.x,
+              rotation_matrices(s.q), s.v, s.omega, b.x, b.v, b.normal, b.ghost)
+
+    # ------------------------------------------------------------------ fluid → grains
+    def fluid_loads(self):
+        """Fluid force (G, 3) N and torque about each centre (G, 3) N·m from the last forces."""
+        return self.fluid.body_loads(self.state.x)
+
+    def advance_grains(self, dt: float) -> None:
+        """DEM sub-steps covering dt with the current fluid load held."""
+        if dt <= 0.0:
+            return
+        n_sub = max(1, int(math.ceil(dt / self.dem.dt - 1e-9)))
+        h = dt / n_sub
+        for _ in range(n_sub):
+            self.dem.step(self.state, h, self.load_force, self.load_torque)
+
+    def _restore(self, saved) -> None:
+        for k in saved.ARRAYS:
+            setattr(self.state, k, getattr(saved, k).copy())
+        self.state.t, self.state.step = saved.t, saved.step
+
+    def _boundary_update(self, system, stage, dt):
+        if stage == "predictor":
+            self.place_particles()
+            return
+        # corrector: loads from the predictor forces (state n), grains to n + ½
+        self.load_force, self.load_torque = self.fluid_loads()
+        self._saved = self.state.copy()
+        self.advance_grains(0.5 * dt)
+        self.place_particles()
+
+    def step(self) -> float:
+        """One coupled step; returns dt (s)."""
+        dt = self.fluid.step()
+        self.load_force, self.load_torque = self.fluid_loads()
+        if self._saved is not None:
+            self._restore(self._saved)
+            self._saved = None
+        self.advance_grains(dt)
+        self.place_particles()
+        self.fluid._bound_list = None
+        return dt

@@ -1,0 +1,66 @@
+"""SPH boundary particles of grains, sampled from their level sets (DESIGN §6, paper §2.2.3).
+
+Each shape gets, once, the points of a dp lattice in its body frame that lie in the shell
+0 ≤ φ ≤ n_layers·dp under its surface (n_layers covers the kernel support 2h), with the
+outward normal n = −∇φ/|∇φ| and the mDBC ghost node r_g = r + 2φ(r)·n (the mirror image across
+the surface). They move rigidly with their grain by the exact transform of its pose, so the
+shape never drifts: x = x_G + R r, v = v_G + ω × (x − x_G).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numba
+import numpy as np
+
+from ..grains.grain_shape import GrainShape
+from ..precision import JIT_PARALLEL, REAL
+
+
+@dataclass
+class ShellParticles:
+    """Boundary particles of one shape in its body frame: positions, normals, ghosts (n, 3)."""
+
+    x: np.ndarray
+    normal: np.ndarray
+    ghost: np.ndarray
+
+
+def sample_shell(shape: GrainShape, dp: float, n_layers: int) -> ShellParticles:
+    """Lattice points (i + ½)dp (body frame) with 0 ≤ φ ≤ n_layers·dp."""
+    r = shape.bounding_radius + dp
+    n = int(math.ceil(r / dp))
+    axis = (np.arange(-n, n) + 0.5) * dp
+    pts = np.stack(np.meshgrid(axis, axis, axis, indexing="ij"), axis=-1).reshape(-1, 3)
+    pts = pts[np.linalg.norm(pts, axis=1) <= r]
+    phi, grad = shape.phi_grad(pts)
+    keep = (phi >= 0.0) & (phi <= n_layers * dp)
+    pts, phi, grad = pts[keep], phi[keep], grad[keep]
+    normal = -grad / np.maximum(np.linalg.norm(grad, axis=1), 1e-30)[:, None]
+    ghost = pts + 2.0 * phi[:, None] * normal
+    return ShellParticles(np.ascontiguousarray(pts, REAL), np.ascontiguousarray(normal, REAL),
+                          np.ascontiguousarray(ghost, REAL))
+
+
+@numba.njit(**JIT_PARALLEL)
+def place(order, grain, body_x, body_n, body_g, gx, rot, gv, gw, out_x, out_v, out_n, out_g):
+    """World position, velocity, normal and ghost of boundary particles ``order[k]``.
+
+    ``order[k]`` is the system's index of the k-th grain particle, ``grain[k]`` its grain and
+    body_* its body-frame data; rot (G, 3, 3) body → world.
+    """
+    for k in numba.prange(order.shape[0]):
+        p = order[k]
+        g = grain[k]
+        for a in range(3):
+            out_x[p, a] = gx[g, a] + rot[g, a, 0] * body_x[k, 0] + rot[g, a, 1] * body_x[k, 1] + rot[g, a, 2] * body_x[k, 2]
+            out_n[p, a] = rot[g, a, 0] * body_n[k, 0] + rot[g, a, 1] * body_n[k, 1] + rot[g, a, 2] * body_n[k, 2]
+            out_g[p, a] = gx[g, a] + rot[g, a, 0] * body_g[k, 0] + rot[g, a, 1] * body_g[k, 1] + rot[g, a, 2] * body_g[k, 2]
+        rx = out_x[p, 0] - gx[g, 0]
+        ry = out_x[p, 1] - gx[g, 1]
+        rz = out_x[p, 2] - gx[g, 2]
+        out_v[p, 0] = gv[g, 0] + gw[g, 1] * rz - gw[g, 2] * ry
+        out_v[p, 1] = gv[g, 1] + gw[g, 2] * rx - gw[g, 0] * rz
+        out_v[p, 2] = gv[g, 2] + gw[g, 0] * ry - gw[g, 1] * rx
