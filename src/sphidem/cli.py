@@ -98,35 +98,6 @@ def grain_inspect(
         log.info("picture written to %s", plot)
 
 
-@app.command("demo")
-def demo(out: Path = typer.Option(Path("runs/demo"), "--out", help="Output directory.")):
-    """The built-in default job: the grains of the shipped CT sample, as a table and a picture.
-
-    (Becomes the coupled dam-break demo once the fluid coupling lands.)
-    """
-    from .grains import library
-    from .grains.report import inspect_record, plot_library, write_table
-
-    _setup_logging()
-    seg = library.ct_sample_segmentation()
-    grains = library.ct_sample()
-    records = [inspect_record(g.shape, g.label) for g in grains]
-    out.mkdir(parents=True, exist_ok=True)
-    write_table(records, out / "grains.csv")
-    image = library.read_image(library.ct_sample_path())
-    mid = image.shape[2] // 2
-    plot_library([g.shape for g in grains], [g.label for g in grains], out / "grains.png",
-                 image[:, :, mid], seg.labels[:, :, mid],
-                 f"CT sample: {len(grains)} whole grains (voxel size {library.CT_SAMPLE_VOXEL_SIZE:g} m)")
-    req = [r["equivalent_radius"] for r in records]
-    (out / "summary.json").write_text(json.dumps({
-        "status": "completed", "grains": len(records), "segmentation": seg.notes,
-        "equivalent_radius_median": float(sorted(req)[len(req) // 2]),
-        "nodes_total": int(sum(r["node_count"] for r in records)),
-    }, indent=2))
-    log.info("%d grains: table %s, picture %s", len(records), out / "grains.csv", out / "grains.png")
-
-
 case_app = typer.Typer(no_args_is_help=True, help="Built-in case files.")
 app.add_typer(case_app, name="case")
 
@@ -212,6 +183,22 @@ def run(
              summary["final_time"], summary["steps"], summary["wall_time_s"], summary.get("message", ""))
     if summary["status"] != "completed":
         raise typer.Exit(1 if summary["status"] == "interrupted" else 3)
+
+
+@app.command("validate")
+def validate_cmd(
+    names: list[str] = typer.Argument(None, help="Validation cases (default: all but dam-break)."),
+    dp: Optional[float] = typer.Option(None, "--dp", help="Fluid particle spacing, m (default: each case's)."),
+    out: Path = typer.Option(Path("runs/validate"), "--out", help="Directory of the runs and the table."),
+):
+    """Run the validation cases; write their plots and one table against the references."""
+    from .run.validate import validate
+
+    _setup_logging()
+    table = validate(names, dp, out)
+    print((out / "validation.md").read_text())
+    if not all(r[-1] for r in table):
+        raise typer.Exit(1)
 
 
 def main(argv=None) -> None:

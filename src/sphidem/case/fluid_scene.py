@@ -1,7 +1,9 @@
 """From a case's [fluid] and [sph] sections to a :class:`~sphidem.sph.FluidSystem` in the tank.
 
 Fluid particles fill the blocks on the lattice (i + ½)dp; those inside a grain, or closer than
-dp/2 to its surface, are removed (the grain's boundary particles take that space). The tank
+dp/2 to its surface, are removed (the grain's boundary particles take that space). A particle
+exactly dp/2 outside is kept: removing it too (a strict inequality meets round-off on
+lattice-aligned faces) left a gap of 2dp and floated a box a whole dp too high. The tank
 walls are layers of boundary particles covering 2h.
 """
 
@@ -48,7 +50,9 @@ def build_fluid(case, source, model=None, state=None) -> FluidSystem:
                 body = (fluid_x[near] - state.x[g]) @ rot[g]
                 phi, _ = shape.phi_grad(body)
                 idx = np.nonzero(near)[0]
-                keep[idx[phi > -0.5 * dp]] = False
+                # the first fluid layer belongs at dp/2 outside the surface, like at the walls:
+                # keep φ = −dp/2 (up to round-off), remove anything closer
+                keep[idx[phi > -0.5 * dp * (1.0 - 1e-6)]] = False
         fluid_x = fluid_x[keep]
     h = params.hdp * dp
     layers = wall_layers(h, dp)

@@ -1,0 +1,42 @@
+"""Coupled SPH–iDEM speed: the sphere-entry case at a fixed dp, and the coupling's share.
+
+    .venv/bin/python benchmarks/bench_coupled.py [--dp 0.006] [--steps 30]
+
+Times the coupled step, then the same fluid with the sphere's boundary particles held still
+(the fluid alone at equal particle count); the difference is the coupling (loads, DEM
+sub-steps, moving the boundary particles).
+"""
+
+import argparse
+import time
+
+from sphidem.run import simulation
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--dp", type=float, default=0.006)
+    ap.add_argument("--steps", type=int, default=30)
+    args = ap.parse_args()
+    case, source, scene, run_dir = simulation.prepare("sphere-entry", [], dp=args.dp, out="/tmp/unused")
+    run = simulation.DemRun(case, source, scene, "/tmp/bench-coupled")
+    f = run.fluid
+    for _ in range(3):
+        run.coupled.step()
+    t = time.perf_counter()
+    for _ in range(args.steps):
+        run.coupled.step()
+    coupled = (time.perf_counter() - t) / args.steps
+    f.boundary_update = None  # grains frozen: the fluid alone, same particles
+    t = time.perf_counter()
+    for _ in range(args.steps):
+        f.step()
+    fluid = (time.perf_counter() - t) / args.steps
+    n = f.n_fluid
+    print(f"dp = {args.dp} m: {n} fluid, {f.n_bound} boundary ({run.coupled.n_grain_particles} on the sphere)")
+    print(f"coupled: {n / coupled:.3e} particle-steps/s; fluid alone: {n / fluid:.3e}; "
+          f"coupling adds {(coupled / fluid - 1):.1%}")
+
+
+if __name__ == "__main__":
+    main()
