@@ -1,0 +1,57 @@
+"""Stability guards of fluid runs, each provoked on purpose: the run stops with a message
+naming step, time, quantity and particles, keeps what it wrote, and checkpoints."""
+
+import numpy as np
+import pytest
+
+from sphidem.run import simulation
+
+CASE = ["case.t_end=0.05", "output.every=0.01"]
+
+
+def start_with(tmp_path, name, corrupt, at=5):
+    case, source, scene, run_dir = simulation.prepare("hydrostatic", CASE, out=str(tmp_path / name))
+    calls = []
+
+    def progress(t, t_end, rate):
+        calls.append(t)
+        if len(calls) == at:
+            corrupt(scene.fluid)
+
+    summary = simulation.start(case, source, scene, run_dir, progress=progress)
+    assert (run_dir / "checkpoint.npz").exists() and (run_dir / "energy.csv").exists()
+    assert (run_dir / "final.png").exists()
+    return summary
+
+
+def test_nan_in_fluid(tmp_path):
+    def corrupt(f):
+        f.fluid_v[7] = np.nan
+
+    s = start_with(tmp_path, "nan", corrupt)
+    assert s["status"] == "unstable" and "non-finite" in s["message"] and "step" in s["message"]
+
+
+def test_fluid_leaving_domain(tmp_path):
+    def corrupt(f):
+        f.fluid_x[:20, 2] = 5.0
+
+    s = start_with(tmp_path, "out", corrupt)
+    assert s["status"] == "unstable" and "left the domain" in s["message"] and "ids" in s["message"]
+
+
+def test_density_out_of_range(tmp_path):
+    def corrupt(f):
+        f.fluid_rho[3] = 3.0 * f.params.rho0
+
+    s = start_with(tmp_path, "rho", corrupt)
+    assert s["status"] == "unstable" and ("density" in s["message"] or "non-finite" in s["message"])
+
+
+def test_time_step_collapse(tmp_path):
+    def corrupt(f):
+        f.fluid_v[11] = [0.0, 0.0, 1e7]  # a particle at 10^7 m/s forces dt → 0
+
+    s = start_with(tmp_path, "dt", corrupt)
+    assert s["status"] == "unstable"
+    assert any(w in s["message"] for w in ("time step collapsed", "left the domain", "density"))
