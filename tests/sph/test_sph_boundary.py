@@ -64,6 +64,33 @@ def test_mdbc_ghost_interpolation_is_exact_for_a_linear_field():
     assert dry.any() and np.all(out[dry] == 1000.0)
 
 
+def test_mdbc_still_water_wet_dry_and_fallback():
+    """Still water: ghosts above the free surface are dry, all others wet; every wet boundary
+    particle gets the hydrostatic density, the Shepard fallback (corners, water line) too."""
+    from sphidem.sph.eos import hydrostatic_density
+
+    case = hydrostatic_case(0.01, size=(0.1, 0.05, 0.12), depth=0.1, boundary="mdbc")
+    s = case.system
+    g = s.grid
+    fs, fo = build_cell_list(s.fluid_x, g)
+    rho = np.zeros(s.n_bound)
+    wet = np.full(s.n_bound, -1.0)
+    bnd.mdbc_state_serial(s.bound.x, s.bound.ghost, s.fluid_x, s.fluid_rho, s.fluid_mass,
+                          g.origin, g.inv_cell, g.dims4, fs, fo, s.h, s.a_d, 1000.0, 1e-3,
+                          *s.gravity, s.c0, rho, wet)
+    gz = s.bound.ghost[:, 2]
+    near = np.linalg.norm(s.bound.ghost - np.clip(s.bound.ghost, 0.0, [0.1, 0.05, 0.1]),
+                          axis=1) < 2 * s.h  # ghosts with fluid in reach (or no fluid: dry)
+    assert np.all(wet[gz > 0.1] == 0.0)  # above the water: nothing to mirror
+    sub = (gz < 0.1) & near
+    assert np.all(wet[sub] == 1.0)
+    ref = np.array([hydrostatic_density(0.1 - z, 1000.0, s.b_tait, 9.81)
+                    for z in s.bound.x[sub, 2]])
+    # first order where well conditioned, hydrostatic Shepard fallback elsewhere: within
+    # 0.01 kg/m³ (4 Pa); the plain Shepard value was 0.39 kg/m³ (150 Pa) low at floor corners
+    np.testing.assert_allclose(rho[sub], ref, rtol=0, atol=1e-2)
+
+
 def test_force_torque_reduction_by_body():
     rng = np.random.default_rng(2)
     n = 1000

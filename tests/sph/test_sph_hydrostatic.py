@@ -44,10 +44,11 @@ def settled(request):
         numba.set_num_threads(n)
 
 
-# DBC meets the 2 %. mDBC does not yet: at this resolution its fluid density drifts up
-# while the column stays put (+7 % at mid-depth after 0.3 s, the wall load stays at the weight);
-# see docs/validation/sph/README.md. The 2 % target is kept as a strict xfail so that a fix shows.
-TOLERANCE = {"dbc": 0.02, "mdbc": 0.10}
+# Both boundary conditions meet the 2 %. mDBC used to read +7 % here: boundary particles
+# whose ghost node lies above the free surface (side walls above the water) kept pushing the
+# surface particles down (and the Shepard fallback there gave them the density of the water
+# below); they are now dry and exert no pressure (see sphidem.sph.boundary).
+TOLERANCE = {"dbc": 0.02, "mdbc": 0.02}
 
 
 def test_mid_depth_pressure_is_hydrostatic(settled):
@@ -56,11 +57,10 @@ def test_mid_depth_pressure_is_hydrostatic(settled):
     assert abs(p_mid - p_ref) / p_ref < TOLERANCE[boundary], (boundary, p_mid, p_ref)
 
 
-@pytest.mark.xfail(strict=True, reason="mDBC density drift at dp = H/10 (known miss)")
 def test_mid_depth_pressure_mdbc_within_two_percent():
     _, p_mid = _settle("mdbc") if "mdbc" not in _CACHE else _CACHE["mdbc"]
     p_ref = RHO0 * G * (H - 0.5 * H)
-    assert abs(p_mid - p_ref) / p_ref < 0.02
+    assert abs(p_mid - p_ref) / p_ref < 0.02, p_mid
 
 
 def test_mass_is_exact(settled):

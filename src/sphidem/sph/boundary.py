@@ -13,8 +13,26 @@ mirrored across the wall surface. The density and its gradient at g come from a 
   [Σ V ∂_kW     Σ V ∂_kW d_l ] [∂_lρ_g] = [Σ V ∂_kW ρ_j],  d = r_j − r_g, V = m_j/ρ_j,
 
 extrapolated back: ρ_b = ρ_g + (r_b − r_g)·∇ρ_g. When |det| of the 4×4 matrix is below a
-threshold the Shepard value ρ_g = Σ V W ρ_j / Σ V W is used, and ρ0 when g has no fluid
-neighbour. As for DBC the result is clamped at ρ ≥ ρ0, so that walls never pull on the fluid.
+threshold the Shepard value ρ_S = Σ V W ρ_j / Σ V W is used. ρ_S is the value at the
+kernel-weighted centroid r_c = r_g + Σ V W d / Σ V W of the neighbours (exactly so for a linear
+field), not at r_g: next to a corner or the free surface r_c lies a spacing or more inside the
+water. It is therefore carried from r_c to the particle with the hydrostatic gradient,
+ρ_b = ρ_S + ρ0 g·(r_b − r_c)/c0² (the "pressure cloning" of later DualSPHysics versions, from
+the centroid). ρ0 when g has no fluid neighbour. As for DBC the result is clamped at ρ ≥ ρ0,
+so that walls never pull on the fluid.
+
+**Dry boundary particles.** A boundary particle stands for the water mirrored across the wall
+at its ghost node. Where the ghost node lies above the free surface (side walls above the
+water line) there is no water to mirror, and such a particle must not act on the fluid: with
+the pair pressure term −m(P_a + P_b)/(ρ_aρ_b)∇W it would still push the surface particles
+next to the wall down and inwards with their own pressure P_a (in a 0.1 × 0.05 m tank with
+dp = H/10 this side-wall push carried 3 % of the weight and raised the mid-depth pressure by
+7 %). A ghost is *wet* when the Shepard density carried hydrostatically from r_c to r_g,
+ρ_S + ρ0 g·(r_g − r_c)/c0², exceeds ρ0 (positive gauge pressure at the ghost), else *dry*;
+dry particles (wet = 0) drop out of the pressure term of the momentum equation in both
+directions (fluid pass and boundary pass), and keep continuity and artificial viscosity (a
+fluid particle running into a dry wall still compresses and is damped; once it is near the
+ghost node the ghost turns wet). DBC particles are always wet.
 
 Boundary particles are structure-of-arrays (see :class:`BoundaryParticles`) with a body id
 (−1 = fixed wall); moving bodies (rigid grains) give their particles a velocity and ghost nodes
@@ -152,19 +170,19 @@ def solve4(a00, a01, a02, a03, a10, a11, a12, a13, a20, a21, a22, a23, a30, a31,
 
 @numba.njit(**JIT)
 def _mdbc_body(b, bx, bghost, fx, frho, fmass, origin, inv_cell, dims, f_start, f_order,
-               h, a_d, rho0, det_limit, brho):
-    gx = bghost[b, 0]
-    gy = bghost[b, 1]
-    gz = bghost[b, 2]
+               h, a_d, rho0, det_limit, gx, gy, gz, c0, brho, bwet):
+    gpx = bghost[b, 0]
+    gpy = bghost[b, 1]
+    gpz = bghost[b, 2]
     r2max = 4.0 * h * h
     a00 = a01 = a02 = a03 = 0.0
     a10 = a11 = a12 = a13 = 0.0
     a20 = a21 = a22 = a23 = 0.0
     a30 = a31 = a32 = a33 = 0.0
     r0 = r1 = r2_ = r3 = 0.0
-    cx = min(max(int((gx - origin[0]) * inv_cell), 0), dims[0] - 1)
-    cy = min(max(int((gy - origin[1]) * inv_cell), 0), dims[1] - 1)
-    cz = min(max(int((gz - origin[2]) * inv_cell), 0), dims[2] - 1)
+    cx = min(max(int((gpx - origin[0]) * inv_cell), 0), dims[0] - 1)
+    cy = min(max(int((gpy - origin[1]) * inv_cell), 0), dims[1] - 1)
+    cz = min(max(int((gpz - origin[2]) * inv_cell), 0), dims[2] - 1)
     x0 = max(cx - REACH, 0)
     x1 = min(cx + REACH, dims[0] - 1)
     for zz in range(max(cz - REACH, 0), min(cz + REACH, dims[2] - 1) + 1):
@@ -172,9 +190,9 @@ def _mdbc_body(b, bx, bghost, fx, frho, fmass, origin, inv_cell, dims, f_start, 
             base = dims[0] * (yy + dims[1] * zz)
             for k in range(f_start[base + x0], f_start[base + x1 + 1]):
                 j = f_order[k]
-                dx = fx[j, 0] - gx
-                dy = fx[j, 1] - gy
-                dz = fx[j, 2] - gz
+                dx = fx[j, 0] - gpx
+                dy = fx[j, 1] - gpy
+                dz = fx[j, 2] - gpz
                 r2 = dx * dx + dy * dy + dz * dz
                 if r2 >= r2max:
                     continue
@@ -208,33 +226,68 @@ def _mdbc_body(b, bx, bghost, fx, frho, fmass, origin, inv_cell, dims, f_start, 
                 r2_ += gwy * rhoj
                 r3 += gwz * rhoj
     if a00 <= 0.0:
-        rho = rho0
+        brho[b] = rho0
+        bwet[b] = 0.0
+        return
+    # Shepard value and where it belongs: the kernel-weighted centroid r_c of the neighbours
+    # (for a linear field Σ V W ρ_j / Σ V W = ρ(r_c) exactly, not ρ(r_g)).
+    rho_s = r0 / a00
+    ccx = gpx + a01 / a00
+    ccy = gpy + a02 / a00
+    ccz = gpz + a03 / a00
+    k_hyd = rho0 / (c0 * c0)  # dρ/dz = ρ0 g_z / c0² in still water (dp/dρ = c0² at ρ0)
+    # wet: is the ghost under the free surface? The Shepard density carried hydrostatically
+    # from r_c to r_g must exceed ρ0 (positive gauge pressure at the ghost).
+    rho_gh = rho_s + k_hyd * (gx * (gpx - ccx) + gy * (gpy - ccy) + gz * (gpz - ccz))
+    bwet[b] = 1.0 if rho_gh > rho0 else 0.0
+    det, rg, drx, dry, drz = solve4(a00, a01, a02, a03, a10, a11, a12, a13,
+                                    a20, a21, a22, a23, a30, a31, a32, a33, r0, r1, r2_, r3)
+    if abs(det) >= det_limit:
+        rho = rg + drx * (bx[b, 0] - gpx) + dry * (bx[b, 1] - gpy) + drz * (bx[b, 2] - gpz)
     else:
-        det, rg, drx, dry, drz = solve4(a00, a01, a02, a03, a10, a11, a12, a13,
-                                        a20, a21, a22, a23, a30, a31, a32, a33, r0, r1, r2_, r3)
-        if abs(det) >= det_limit:
-            rho = rg + drx * (bx[b, 0] - gx) + dry * (bx[b, 1] - gy) + drz * (bx[b, 2] - gz)
-        else:
-            rho = r0 / a00
+        # zeroth order: the Shepard value, carried from r_c to r_b hydrostatically
+        rho = rho_s + k_hyd * (gx * (bx[b, 0] - ccx) + gy * (bx[b, 1] - ccy)
+                               + gz * (bx[b, 2] - ccz))
     brho[b] = max(rho, rho0)
 
 
 @numba.njit(**JIT_PARALLEL)
-def mdbc_density_parallel(bx, bghost, fx, frho, fmass, origin, inv_cell, dims, f_start,
-                          f_order, h, a_d, rho0, det_limit, brho):
-    """mDBC density of every boundary particle from its ghost node (prange gather)."""
+def mdbc_state_parallel(bx, bghost, fx, frho, fmass, origin, inv_cell, dims, f_start,
+                        f_order, h, a_d, rho0, det_limit, gx, gy, gz, c0, brho, bwet):
+    """mDBC density ``brho`` and wet flag ``bwet`` (1 wet, 0 dry) of every boundary particle.
+
+    Gravity (gx, gy, gz) and c0 carry a Shepard value from the centroid of its neighbours
+    hydrostatically (fallback, and the wet test at the ghost node). prange gather.
+    """
     for b in prange(bx.shape[0]):
         _mdbc_body(b, bx, bghost, fx, frho, fmass, origin, inv_cell, dims, f_start, f_order,
-                   h, a_d, rho0, det_limit, brho)
+                   h, a_d, rho0, det_limit, gx, gy, gz, c0, brho, bwet)
 
 
 @numba.njit(**JIT)
+def mdbc_state_serial(bx, bghost, fx, frho, fmass, origin, inv_cell, dims, f_start,
+                      f_order, h, a_d, rho0, det_limit, gx, gy, gz, c0, brho, bwet):
+    """Serial twin of :func:`mdbc_state_parallel`."""
+    for b in range(bx.shape[0]):
+        _mdbc_body(b, bx, bghost, fx, frho, fmass, origin, inv_cell, dims, f_start, f_order,
+                   h, a_d, rho0, det_limit, gx, gy, gz, c0, brho, bwet)
+
+
+def mdbc_density_parallel(bx, bghost, fx, frho, fmass, origin, inv_cell, dims, f_start,
+                          f_order, h, a_d, rho0, det_limit, brho):
+    """mDBC density of every boundary particle from its ghost node, without gravity (the
+    Shepard fallback is then the plain Shepard value); see :func:`mdbc_state_parallel`."""
+    mdbc_state_parallel(bx, bghost, fx, frho, fmass, origin, inv_cell, dims, f_start, f_order,
+                        h, a_d, rho0, det_limit, 0.0, 0.0, 0.0, 1.0, brho,
+                        np.empty(bx.shape[0], REAL))
+
+
 def mdbc_density_serial(bx, bghost, fx, frho, fmass, origin, inv_cell, dims, f_start,
                         f_order, h, a_d, rho0, det_limit, brho):
     """Serial twin of :func:`mdbc_density_parallel`."""
-    for b in range(bx.shape[0]):
-        _mdbc_body(b, bx, bghost, fx, frho, fmass, origin, inv_cell, dims, f_start, f_order,
-                   h, a_d, rho0, det_limit, brho)
+    mdbc_state_serial(bx, bghost, fx, frho, fmass, origin, inv_cell, dims, f_start, f_order,
+                      h, a_d, rho0, det_limit, 0.0, 0.0, 0.0, 1.0, brho,
+                      np.empty(bx.shape[0], REAL))
 
 
 # --------------------------------------------------------------------------------------------
@@ -242,7 +295,7 @@ def mdbc_density_serial(bx, bghost, fx, frho, fmass, origin, inv_cell, dims, f_s
 
 
 @numba.njit(**JIT)
-def _boundary_body(b, bx, bv, brho, bp, fx, fv, frho, fp, fmass,
+def _boundary_body(b, bx, bv, brho, bp, bwet, fx, fv, frho, fp, fmass,
                    origin, inv_cell, dims, f_start, f_order, h, a_d, eta2, alpha, c0, nu,
                    bacc, bdrho):
     xb = bx[b, 0]
@@ -253,6 +306,7 @@ def _boundary_body(b, bx, bv, brho, bp, fx, fv, frho, fp, fmass,
     vzb = bv[b, 2]
     rhob = brho[b]
     prb = bp[b]
+    wet = bwet[b]
     r2max = 4.0 * h * h
     ax = 0.0
     ay = 0.0
@@ -281,7 +335,7 @@ def _boundary_body(b, bx, bv, brho, bp, fx, fv, frho, fp, fmass,
                 dvz = vzb - fv[j, 2]
                 dot = dvx * dx + dvy * dy + dvz * dz
                 dot_rr2 = dot / (r2 + eta2)
-                s = -fmass * ((prb + fp[j]) / (rhob * rhoj)
+                s = -fmass * (wet * (prb + fp[j]) / (rhob * rhoj)
                               + artificial_viscosity(dot_rr2, h, alpha, c0, 0.5 * (rhob + rhoj))) * fr
                 ax += s * dx
                 ay += s * dy
@@ -299,23 +353,23 @@ def _boundary_body(b, bx, bv, brho, bp, fx, fv, frho, fp, fmass,
 
 
 @numba.njit(**JIT_PARALLEL)
-def boundary_pass_parallel(bx, bv, brho, bp, fx, fv, frho, fp, fmass,
+def boundary_pass_parallel(bx, bv, brho, bp, bwet, fx, fv, frho, fp, fmass,
                            origin, inv_cell, dims, f_start, f_order, h, a_d, eta2, alpha, c0, nu,
                            bacc, bdrho):
     """Acceleration a_b from fluid neighbours and DBC dρ_b/dt of every boundary particle."""
     for b in prange(bx.shape[0]):
-        _boundary_body(b, bx, bv, brho, bp, fx, fv, frho, fp, fmass,
+        _boundary_body(b, bx, bv, brho, bp, bwet, fx, fv, frho, fp, fmass,
                        origin, inv_cell, dims, f_start, f_order, h, a_d, eta2, alpha, c0, nu,
                        bacc, bdrho)
 
 
 @numba.njit(**JIT)
-def boundary_pass_serial(bx, bv, brho, bp, fx, fv, frho, fp, fmass,
+def boundary_pass_serial(bx, bv, brho, bp, bwet, fx, fv, frho, fp, fmass,
                          origin, inv_cell, dims, f_start, f_order, h, a_d, eta2, alpha, c0, nu,
                          bacc, bdrho):
     """Serial twin of :func:`boundary_pass_parallel`."""
     for b in range(bx.shape[0]):
-        _boundary_body(b, bx, bv, brho, bp, fx, fv, frho, fp, fmass,
+        _boundary_body(b, bx, bv, brho, bp, bwet, fx, fv, frho, fp, fmass,
                        origin, inv_cell, dims, f_start, f_order, h, a_d, eta2, alpha, c0, nu,
                        bacc, bdrho)
 

@@ -9,6 +9,10 @@ For every fluid particle a, gathered over fluid and boundary neighbours b within
   D_a = 2δ h c0 Σ_b [(ρ_b − ρ_a) − ρ^H_ab] (−r_ab·∇_aW_ab)/(r² + η²) · m_b/ρ_b           (eq. 8)
   ρ^H_ab = ρ0 [(1 + ρ0 g (z_a − z_b)/B)^{1/7} − 1]   (Fourtakas et al. 2019)
 
+For a boundary neighbour b the pressure part (P_a + P_b)/(ρ_a ρ_b) is multiplied by its wet flag
+(0 for an mDBC particle whose ghost node lies above the free surface, see
+:mod:`sphidem.sph.boundary`; always 1 with DBC).
+
 The density diffusion acts between fluid particles only (as DualSPHysics' Fourtakas form:
 boundary densities are not fluid densities). Each particle writes only itself (gather), so the
 parallel and the serial loop call one body and give identical results. The per-pair laws are
@@ -52,7 +56,7 @@ def hydrostatic_density_difference(dz, rho0, b, g):
 
 
 @numba.njit(**JIT)
-def _fluid_body(i, fx, fv, frho, fp, fmass, bx, bv, brho, bp, bmass,
+def _fluid_body(i, fx, fv, frho, fp, fmass, bx, bv, brho, bp, bwet, bmass,
                 origin, inv_cell, dims, f_start, f_order, b_start, b_order,
                 h, a_d, eta2, alpha, c0, nu, delta, rho0, b_tait, gx, gy, gz,
                 acc, drho, visc):
@@ -128,7 +132,7 @@ def _fluid_body(i, fx, fv, frho, fp, fmass, bx, bv, brho, bp, bmass,
                 dot = dvx * dx + dvy * dy + dvz * dz
                 dot_rr2 = dot / (r2 + eta2)
                 vmax = max(vmax, dot_rr2)
-                s = -bmass * ((pri + bp[j]) / (rhoi * rhoj)
+                s = -bmass * (bwet[j] * (pri + bp[j]) / (rhoi * rhoj)
                               + artificial_viscosity(dot_rr2, h, alpha, c0, 0.5 * (rhoi + rhoj))) * fr
                 ax += s * dx
                 ay += s * dy
@@ -147,26 +151,26 @@ def _fluid_body(i, fx, fv, frho, fp, fmass, bx, bv, brho, bp, bmass,
 
 
 @numba.njit(**JIT_PARALLEL)
-def fluid_pass_parallel(fx, fv, frho, fp, fmass, bx, bv, brho, bp, bmass,
+def fluid_pass_parallel(fx, fv, frho, fp, fmass, bx, bv, brho, bp, bwet, bmass,
                         origin, inv_cell, dims, f_start, f_order, b_start, b_order,
                         h, a_d, eta2, alpha, c0, nu, delta, rho0, b_tait, gx, gy, gz,
                         acc, drho, visc):
     """Momentum + continuity + diffusion for all fluid particles (prange gather)."""
     for i in prange(fx.shape[0]):
-        _fluid_body(i, fx, fv, frho, fp, fmass, bx, bv, brho, bp, bmass,
+        _fluid_body(i, fx, fv, frho, fp, fmass, bx, bv, brho, bp, bwet, bmass,
                     origin, inv_cell, dims, f_start, f_order, b_start, b_order,
                     h, a_d, eta2, alpha, c0, nu, delta, rho0, b_tait, gx, gy, gz,
                     acc, drho, visc)
 
 
 @numba.njit(**JIT)
-def fluid_pass_serial(fx, fv, frho, fp, fmass, bx, bv, brho, bp, bmass,
+def fluid_pass_serial(fx, fv, frho, fp, fmass, bx, bv, brho, bp, bwet, bmass,
                       origin, inv_cell, dims, f_start, f_order, b_start, b_order,
                       h, a_d, eta2, alpha, c0, nu, delta, rho0, b_tait, gx, gy, gz,
                       acc, drho, visc):
     """Serial twin of :func:`fluid_pass_parallel` (same body, range loop)."""
     for i in range(fx.shape[0]):
-        _fluid_body(i, fx, fv, frho, fp, fmass, bx, bv, brho, bp, bmass,
+        _fluid_body(i, fx, fv, frho, fp, fmass, bx, bv, brho, bp, bwet, bmass,
                     origin, inv_cell, dims, f_start, f_order, b_start, b_order,
                     h, a_d, eta2, alpha, c0, nu, delta, rho0, b_tait, gx, gy, gz,
                     acc, drho, visc)

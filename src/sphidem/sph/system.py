@@ -151,18 +151,19 @@ class FluidSystem:
         if self.bound_rho is None:
             self.bound_rho = self._initial_bound_rho()
         self.bound_acc = np.zeros((len(self.bound), 3), REAL)
+        self.bound_wet = np.ones(len(self.bound), REAL)  # set by each force evaluation
         self._bound_list = None
         self._sort_boundary()
         self._dt_first = None
         if p.parallel:
             self._fluid_pass = inter.fluid_pass_parallel
             self._pressure = inter.pressure_parallel
-            self._mdbc = bnd.mdbc_density_parallel
+            self._mdbc = bnd.mdbc_state_parallel
             self._bpass = bnd.boundary_pass_parallel
         else:
             self._fluid_pass = inter.fluid_pass_serial
             self._pressure = inter.pressure_serial
-            self._mdbc = bnd.mdbc_density_serial
+            self._mdbc = bnd.mdbc_state_serial
             self._bpass = bnd.boundary_pass_serial
 
     # ---------------------------------------------------------------- set-up helpers
@@ -239,8 +240,10 @@ class FluidSystem:
     def forces(self, fx, fv, frho, brho):
         """One interaction: returns (acc (N,3), dρ/dt (N,), boundary dρ/dt (M,), visc (N,)).
 
-        With mDBC, ``brho`` is overwritten by the ghost-node densities first. Also sets
-        ``bound_acc`` (fluid acceleration received by each boundary particle).
+        With mDBC, ``brho`` is overwritten by the ghost-node densities first, and
+        ``bound_wet`` (M,) by the wet flags (0: ghost node above the free surface, no pressure
+        force; all 1 with DBC). Also sets ``bound_acc`` (fluid acceleration received by each
+        boundary particle).
         """
         p = self.params
         g = self.grid
@@ -250,10 +253,13 @@ class FluidSystem:
         if self._bound_list is None:
             self._bound_list = build_cell_list(self.bound.x, g)
         b_start, b_order = self._bound_list
+        gx, gy, gz = (float(c) for c in self.gravity)
+        wet = np.ones(m, REAL)
         if p.boundary == "mdbc":
             self._mdbc(self.bound.x, self.bound.ghost, fx, frho, self.fluid_mass, g.origin,
                        g.inv_cell, g.dims, f_start, f_order, self.h, self.a_d, p.rho0,
-                       p.mdbc_det_limit, brho)
+                       p.mdbc_det_limit, gx, gy, gz, self.c0, brho, wet)
+        self.bound_wet = wet
         fp = np.empty(n, REAL)
         bp = np.empty(m, REAL)
         self._pressure(frho, p.rho0, self.b_tait, fp)
@@ -261,13 +267,12 @@ class FluidSystem:
         acc = np.empty((n, 3), REAL)
         drho = np.empty(n, REAL)
         visc = np.empty(n, REAL)
-        gx, gy, gz = (float(c) for c in self.gravity)
         self._fluid_pass(fx, fv, frho, fp, self.fluid_mass, self.bound.x, self.bound.v, brho, bp,
-                         self.bound_mass, g.origin, g.inv_cell, g.dims, f_start, f_order,
+                         wet, self.bound_mass, g.origin, g.inv_cell, g.dims, f_start, f_order,
                          b_start, b_order, self.h, self.a_d, self.eta2, p.alpha, self.c0, p.nu,
                          p.delta, p.rho0, self.b_tait, gx, gy, gz, acc, drho, visc)
         bdrho = np.empty(m, REAL)
-        self._bpass(self.bound.x, self.bound.v, brho, bp, fx, fv, frho, fp, self.fluid_mass,
+        self._bpass(self.bound.x, self.bound.v, brho, bp, wet, fx, fv, frho, fp, self.fluid_mass,
                     g.origin, g.inv_cell, g.dims, f_start, f_order, self.h, self.a_d, self.eta2,
                     p.alpha, self.c0, p.nu, self.bound_acc, bdrho)
         return acc, drho, bdrho, visc
