@@ -8,7 +8,7 @@ import pytest
 from sphidem.cli import main
 from sphidem.grains import library
 from sphidem.grains.segmentation import detect_kind, segment
-from conftest import voxelise
+from shape_helpers import voxelise
 
 
 def ball(radius=8):

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from sphidem.grains import from_mask
-from conftest import voxelise
+from shape_helpers import voxelise
 
 
 def check(shape, centre, volume, moments, axes=None):

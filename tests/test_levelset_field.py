@@ -5,7 +5,7 @@ import pytest
 from scipy.special import ellipeinc, ellipkinc
 
 from sphidem.grains import from_mask, levelset_kernels as lk
-from conftest import voxelise
+from shape_helpers import voxelise
 
 
 def sphere_shape(radius):

@@ -13,7 +13,7 @@ import numpy as np
 
 HERE = Path(__file__).parent
 sys.path.insert(0, str(HERE.parents[2] / "tests"))
-from conftest import rotation, voxelise  # noqa: E402
+from shape_helpers import rotation, voxelise  # noqa: E402
 
 from sphidem.grains import from_mask  # noqa: E402
 
