@@ -138,7 +138,7 @@ def picture(run_dir: Path, model, state, domain_size, title: str, fluid=None, t=
         speed = np.linalg.norm(fluid.fluid_v[::step], axis=1)
         sc = ax.scatter(x[:, 0], x[:, 1], x[:, 2], s=1.0, c=speed, cmap="viridis", alpha=0.5, linewidths=0,
                         vmin=0.0, vmax=max(float(speed.max()), 1e-6))
-        fig.colorbar(sc, ax=ax, shrink=0.5, label="fluid speed (m/s)")
+        fig.colorbar(sc, ax=ax, shrink=0.5, pad=0.12, label="fluid speed (m/s)")
     n_grains = 0
     if model is not None:
         rot = rotation_matrices(state.q)
