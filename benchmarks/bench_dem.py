@@ -21,10 +21,10 @@ def main():
     ap.add_argument("--serial", action="store_true")
     args = ap.parse_args()
     case, source, scene, _ = simulation.prepare("grain-pack", [f"grain_lattice.0.count={args.grains}",
-                                                               "dem.gravity=[0.0, 0.0, -200.0]"], out="/tmp/unused")
+                                                               "dem.gravity=[0.0, 0.0, -400.0]"], out="/tmp/unused")
     solver = DemSolver(scene.model, parallel=not args.serial)
     state = scene.state
-    for _ in range(3000):  # strong gravity: the pack lands and piles up
+    for _ in range(15000):  # strong gravity: the pack lands and piles up
         solver.step(state)
     t = time.perf_counter()
     for _ in range(args.steps):
