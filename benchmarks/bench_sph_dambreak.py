@@ -19,7 +19,6 @@ def worker(dp, steps, warmup, boundary):
     import numpy as np
 
     from sphidem.sph import dam_break_case
-    from sphidem.sph import integrator
     from sphidem.sph.neighbours import build_cell_list
 
     case = dam_break_case(dp, boundary=boundary)

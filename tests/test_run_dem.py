@@ -5,7 +5,6 @@ import os
 import signal
 
 import numpy as np
-import pytest
 
 from sphidem.cli import main
 from sphidem.run import checkpoint, simulation

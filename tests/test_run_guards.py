@@ -2,7 +2,6 @@
 naming step, time, quantity and particles, keeps what it wrote, and checkpoints."""
 
 import numpy as np
-import pytest
 
 from sphidem.run import simulation
 

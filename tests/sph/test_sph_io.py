@@ -1,7 +1,6 @@
 """Outputs (VTK, .pvd, CSV, summary.json), the NaN guard and input validation."""
 
 import json
-import os
 import xml.etree.ElementTree as ET
 
 import numpy as np

@@ -9,7 +9,6 @@ from pathlib import Path
 import numpy as np
 
 from ..dem import DemParameters, box_walls, build_model, initial_state
-from ..dem.rigid_motion import quat_from_matrix
 from ..errors import InputError
 from ..grains import library, shapes
 from .schema import Case, GrainLattice, GrainSpec
@@ -125,4 +124,4 @@ def build_scene(case: Case, source: str, base: Path | None, parallel: bool | Non
     return Scene(model, state, names)
 
 
-__all__ = ["Scene", "build_scene", "quat_from_matrix"]
+__all__ = ["Scene", "build_scene"]

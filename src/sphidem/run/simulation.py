@@ -9,7 +9,6 @@ from __future__ import annotations
 
 import math
 import signal
-import sys
 import time
 from pathlib import Path
 
@@ -372,4 +371,4 @@ def resume(run_dir: Path, parallel=None, progress=None, max_steps=None) -> dict:
     return run.run(progress, max_steps)
 
 
-__all__ = ["DemRun", "prepare", "resume", "start", "sys"]
+__all__ = ["DemRun", "prepare", "resume", "start"]
