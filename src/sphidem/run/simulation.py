@@ -193,6 +193,7 @@ class DemRun:
                          f"{self.fluid.params.boundary}")
         log.info("%s: %s; to t = %g s", self.case.case.name, "; ".join(parts), t_end)
         start = time.perf_counter()
+        self._t_start = self.t  # the ETA counts from here (a resumed run starts late)
         last_ckpt = last_log = start
         status, message = "completed", ""
         handlers = self._install_signals()
@@ -256,8 +257,6 @@ class DemRun:
         log.info("%s at t = %.6g s, step %d%s", status, self.t, self.steps, f": {message}" if message else "")
         self.out.close()
         return summary
-
-    _t_start = 0.0
 
     def _work_per_step(self):
         if self.fluid is not None:
