@@ -19,7 +19,7 @@ def main():
     ap.add_argument("--steps", type=int, default=30)
     args = ap.parse_args()
     case, source, scene, run_dir = simulation.prepare("sphere-entry", [], dp=args.dp, out="/tmp/unused")
-    run = simulation.DemRun(case, source, scene, "/tmp/bench-coupled")
+    run = simulation.Run(case, source, scene, "/tmp/bench-coupled")
     f = run.fluid
     for _ in range(3):
         run.coupled.step()

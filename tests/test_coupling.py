@@ -40,7 +40,7 @@ def prepared(tmp_path, grains, name="t", t_end=0.1, L=0.12, H=0.14, depth=0.1, d
 
 
 def coupled(tmp_path, grains, **kw):
-    return simulation.DemRun(*prepared(tmp_path, grains, **kw))
+    return simulation.Run(*prepared(tmp_path, grains, **kw))
 
 
 def sphere(density, z, radius=0.02, fixed=False):

@@ -5,7 +5,7 @@ import json
 import numpy as np
 import pytest
 
-from sphidem.cli import main
+from cli_helpers import run_cli
 from sphidem.grains import library
 from sphidem.grains.segmentation import detect_kind, segment
 from shape_helpers import voxelise
@@ -15,22 +15,10 @@ def ball(radius=8):
     return voxelise(lambda p: np.linalg.norm(p, axis=-1) < radius, radius)[0]
 
 
-def run_cli(args, capsys):
-    with pytest.raises(SystemExit) as exc:
-        main(args)
-    out = capsys.readouterr()
-    return exc.value.code, out.out, out.err
-
-
 def inspect_ok(args, capsys):
-    try:
-        main(args)
-        code = 0
-    except SystemExit as exc:
-        code = exc.code
-    out = capsys.readouterr()
-    assert code in (0, None), out.err
-    return out.out
+    code, out, err = run_cli(args, capsys)
+    assert code == 0, err
+    return out
 
 
 @pytest.mark.parametrize("fmt", ["npy", "tif", "raw", "nrrd"])

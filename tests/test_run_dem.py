@@ -6,22 +6,12 @@ import signal
 
 import numpy as np
 
-from sphidem.cli import main
+from cli_helpers import run_cli
 from sphidem.run import checkpoint, simulation
 
 SMALL = ["--set", "grain_lattice.0.count=12", "--set", "grain_lattice.0.shapes=4",
          "--set", "grain_lattice.0.region_max=[0.035, 0.035, 0.29]",
          "--set", "grain_lattice.0.node_spacing=2.0", "--set", "output.every=0.004"]
-
-
-def cli(args, capsys):
-    try:
-        main(args)
-        code = 0
-    except SystemExit as exc:
-        code = exc.code
-    out = capsys.readouterr()
-    return code, out.out, out.err
 
 
 def small_pack(out, t_end=0.012, extra=()):
@@ -30,7 +20,7 @@ def small_pack(out, t_end=0.012, extra=()):
 
 def test_grain_pack_run_directory(tmp_path, capsys):
     out = tmp_path / "pack"
-    code, _, err = cli(["run", "grain-pack", "--out", str(out), "--t-end", "0.012", *SMALL], capsys)
+    code, _, err = run_cli(["run", "grain-pack", "--out", str(out), "--t-end", "0.012", *SMALL], capsys)
     assert code in (0, None), err
     for name in ("case.toml", "log.txt", "grains.csv", "summary.json", "grains.pvd", "final.png", "checkpoint.npz"):
         assert (out / name).exists(), name

@@ -35,7 +35,7 @@ def _potential_energy(model, state) -> float:
     return float(-np.sum(model.grain_mass * (state.x @ g)))
 
 
-def check_initial_overlaps(solver, state, case, source):
+def check_initial_overlaps(solver, state, case):
     """Overlaps at start larger than ``run.max_initial_overlap``·R_eq: InputError with the ids."""
     model = solver.model
     pairs, pover, wover = solver.overlaps(state)
@@ -55,10 +55,12 @@ def relax(solver, state, case, max_steps=20000):
     p.gravity, p.damping, p.damping_coefficient = (0.0, 0.0, 0.0), "viscous", 0.5 / solver.dt / 100
     solver.gravity = np.zeros(3)
     try:
-        for _ in range(max_steps):
-            bad_pairs, bad_walls = check_initial_overlaps(solver, state, case, "")
-            if not bad_pairs and not bad_walls:
-                break
+        for k in range(max_steps):
+            # checking costs a force evaluation: every 20 steps is enough
+            if k % 20 == 0:
+                bad_pairs, bad_walls = check_initial_overlaps(solver, state, case)
+                if not bad_pairs and not bad_walls:
+                    break
             solver.step(state)
     finally:
         p.gravity, p.damping, p.damping_coefficient = saved
@@ -72,7 +74,7 @@ def relax(solver, state, case, max_steps=20000):
     state.wall_ft[:] = 0.0
 
 
-class DemRun:
+class Run:
     """A case being run in ``run_dir``: DEM only, fluid only, or coupled."""
 
     def __init__(self, case, source, scene, run_dir: Path, resume_state=None, extra=None, parallel=None,
@@ -319,10 +321,10 @@ def prepare(spec: str, sets=(), t_end=None, dp=None, out: str | None = None, par
     if not (solver.dt > 0 and math.isfinite(solver.dt)):
         raise InputError(source, f"time step {solver.dt} is not usable", field="dem.dt")
     _check_inside(scene, case, source)
-    bad_pairs, bad_walls = check_initial_overlaps(solver, scene.state, case, source)
+    bad_pairs, bad_walls = check_initial_overlaps(solver, scene.state, case)
     if (bad_pairs or bad_walls) and case.run.relax_overlaps:
         relax(solver, scene.state, case)
-        bad_pairs, bad_walls = check_initial_overlaps(solver, scene.state, case, source)
+        bad_pairs, bad_walls = check_initial_overlaps(solver, scene.state, case)
     if bad_pairs or bad_walls:
         parts = [f"grains {i} and {j} overlap by {d:.3g} m" for i, j, d in bad_pairs[:5]]
         parts += [f"grain {g} overlaps a wall by {d:.3g} m" for g, d in bad_walls[:5]]
@@ -347,7 +349,7 @@ def _check_inside(scene, case, source):
 def start(case, source, scene, run_dir: Path, parallel=None, progress=None, max_steps=None) -> dict:
     if (run_dir / "summary.json").exists() or (run_dir / checkpoint.NAME).exists():
         raise InputError(run_dir, "holds a run already: choose another --out, or --resume it")
-    run = DemRun(case, source, scene, run_dir, parallel=parallel)
+    run = Run(case, source, scene, run_dir, parallel=parallel)
     (run_dir / "case.toml").write_text(f"# resolved from {source}\n" + loader.to_toml(case))
     return run.run(progress, max_steps)
 
@@ -363,11 +365,11 @@ def resume(run_dir: Path, parallel=None, progress=None, max_steps=None) -> dict:
     state, extra = checkpoint.load(run_dir)
     if scene.model is None:
         state = None
-    run = DemRun(case, source, scene, run_dir, resume_state=state, extra=extra, parallel=parallel, resuming=True)
+    run = Run(case, source, scene, run_dir, resume_state=state, extra=extra, parallel=parallel, resuming=True)
     run.out.truncate_after(run.t)
     if run.solver is not None:
         run.solver.overlaps(run.state)  # forces of the checkpointed state for the next snapshot row
     return run.run(progress, max_steps)
 
 
-__all__ = ["DemRun", "prepare", "resume", "start"]
+__all__ = ["Run", "prepare", "resume", "start"]
