@@ -20,6 +20,8 @@ app = typer.Typer(add_completion=False, pretty_exceptions_enable=False, no_args_
                   help="SPH fluid coupled with image-based DEM grains from CT scans.")
 grain_app = typer.Typer(no_args_is_help=True, help="Grains from images, meshes and shapes.")
 app.add_typer(grain_app, name="grain")
+study_app = typer.Typer(no_args_is_help=True, help="Studies made of several runs.")
+app.add_typer(study_app, name="study")
 
 log = logging.getLogger("sphidem")
 
@@ -199,6 +201,31 @@ def validate_cmd(
     print((out / "validation.md").read_text())
     if not all(r[-1] for r in table):
         raise typer.Exit(1)
+
+
+@study_app.command("dam-break-shapes")
+def study_dam_break_shapes(
+    out: Path = typer.Option(Path("runs/dam-break-shapes"), "--out", help="Directory of both runs and the comparison."),
+    dp: Optional[float] = typer.Option(None, "--dp", help="Fluid particle spacing, m (default: the case's, 12.5 mm)."),
+    t_end: Optional[float] = typer.Option(None, "--t-end", help="Simulated time, s (default 1.3)."),
+    sets: list[str] = typer.Option([], "--set", help="Override key.path=value of both runs (repeatable)."),
+    serial: bool = typer.Option(False, "--serial", help="Serial kernels (identical results)."),
+):
+    """The paper's §4: dam break into a cube pack and an irregular pack of equal mass and volume.
+
+    Runs both (keeps completed runs, resumes interrupted ones) and writes the Figs 17-20 plots
+    and comparison.csv into OUT.
+    """
+    from .study.dam_break_shapes import StudyIncomplete, study
+
+    _setup_logging()
+    try:
+        head = study(out, dp=dp, t_end=t_end, sets=sets, parallel=False if serial else None)
+    except StudyIncomplete as exc:
+        print(f"sphidem: {exc}", file=sys.stderr)
+        raise typer.Exit(1 if "interrupted" in str(exc) else 3)
+    print(json.dumps(head, indent=2))
+    log.info("comparison in %s", out)
 
 
 def main(argv=None) -> None:

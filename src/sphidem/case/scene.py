@@ -11,6 +11,7 @@ import numpy as np
 from ..dem import DemParameters, box_walls, build_model, initial_state
 from ..errors import InputError
 from ..grains import library, shapes
+from .pack import place_pack
 from .schema import Case, GrainLattice, GrainSpec
 
 log = logging.getLogger(__name__)
@@ -22,6 +23,8 @@ class Scene:
     state: object
     grain_names: list
     fluid: object = None
+    settle_report: dict = None
+    """what the settling of a [pack] did (None: no settling)"""
 
 
 def _shape_of(spec: GrainSpec, source: str, base: Path | None, index: int):
@@ -111,6 +114,18 @@ def build_scene(case: Case, source: str, base: Path | None, parallel: bool | Non
             w.append((0.0, 0.0, 0.0))
             fixed.append(False)
             names.append(pool[int(which[n])].name)
+    if case.pack is not None:
+        pool, which, sites, quats = place_pack(case.pack, case.domain.size, source)
+        offset = len(shape_list)
+        shape_list += pool
+        for n in range(len(sites)):
+            grain_shape.append(offset + int(which[n]))
+            x.append(sites[n])
+            q.append(quats[n])
+            v.append((0.0, 0.0, 0.0))
+            w.append((0.0, 0.0, 0.0))
+            fixed.append(False)
+            names.append(f"{case.pack.shape}:{pool[int(which[n])].name}")
     if not shape_list:
         return Scene(None, None, [])
     d = case.dem

@@ -27,6 +27,15 @@ class OutputSection(Section):
     every: Optional[float] = Field(None, gt=0, description="s between snapshots (VTK, grains.csv); default t_end/50")
     log_every: float = Field(10.0, gt=0, description="wall-clock s between progress lines in log.txt")
     vtk: bool = Field(True, description="write VTK snapshots (.vtu + .pvd)")
+    vtk_times: list[float] = Field(default_factory=list, description="write VTK only at these times, s "
+                                   "(default: at every snapshot); the tables keep every snapshot")
+
+    @field_validator("vtk_times")
+    @classmethod
+    def _sorted(cls, v):
+        if any(t < 0 for t in v) or list(v) != sorted(v):
+            raise ValueError("times must be ≥ 0 and ascending")
+        return v
 
 
 class RunSection(Section):
@@ -113,6 +122,41 @@ class GrainLattice(Section):
     seed: int = Field(0, description="seed of the random shape choice and orientations")
 
 
+class GrainPack(Section):
+    """A block of equal-volume grains (cubes or real CT grains) dropped into place and settled.
+
+    The grains sit on an nx × ny × nz lattice centred at ``center`` (x, y) above the floor; the
+    DEM settles them with viscous damping for ``settle_time`` before the run (and the water)
+    starts. Cubes and CT grains are scaled to the same volume 4/3·π·R_eq³, so with one density
+    both packs have equal mass and volume.
+    """
+
+    shape: Literal["cube", "irregular"] = Field("irregular", description="cube, or real CT grains")
+    count: tuple[int, int, int] = Field((3, 3, 2), description="grains along x, y and z")
+    center: tuple[float, float] = Field(..., description="(x, y) of the pack's centre, m")
+    equivalent_radius: float = Field(..., gt=0, description="R_eq of every grain, m (cube side = (4π/3)^⅓·R_eq)")
+    density: float = Field(2650.0, gt=0, description="kg/m³")
+    spacing: float = Field(1.15, gt=0.5, description="lattice spacing in x and y, in units of 2·R_eq")
+    voxel_size: float = Field(1.0e-4, gt=0, description="voxel size given to the CT sample before scaling, m")
+    node_spacing: Optional[float] = Field(None, gt=0, description="CT node spacing, voxels")
+    node_count: Optional[int] = Field(None, ge=8, description="cube: about this many surface nodes "
+                                      "(default: the mean node count of the CT grains)")
+    shapes: int = Field(18, ge=1, description="how many distinct CT grains to draw shapes from")
+    seed: int = Field(0, description="seed of the CT shape choice and orientations")
+    settle_time: float = Field(2.0, ge=0, description="longest DEM settling before the run, s")
+    settle_tolerance: float = Field(1.0e-6, gt=0, description="settled when KE < this × potential energy released")
+    settle_damping: float = Field(20.0, ge=0, description="viscous damping while settling, 1/s")
+    mould: bool = Field(True, description="settle inside side walls around the footprint, then lift them")
+    settled_file: Optional[str] = Field(None, description="a settled.npz of an earlier run of the same pack to reuse")
+
+    @field_validator("count")
+    @classmethod
+    def _count(cls, v):
+        if min(v) < 1:
+            raise ValueError("every count must be ≥ 1")
+        return v
+
+
 class FluidBlock(Section):
     min: Vec3 = Field(..., description="lower corner of a region filled with water, m")
     max: Vec3 = Field(..., description="upper corner, m")
@@ -147,10 +191,17 @@ class Gauge(Section):
     xy: tuple[float, float] = Field(..., description="m")
 
 
+class Region(Section):
+    name: str
+    min: Vec3 = Field(..., description="lower corner, m")
+    max: Vec3 = Field(..., description="upper corner, m")
+
+
 class ProbeSection(Section):
     every: Optional[float] = Field(None, gt=0, description="s between probe samples (default output.every/10)")
     pressure: list[ProbePoint] = Field(default_factory=list, description="pressure probes")
     gauges: list[Gauge] = Field(default_factory=list, description="water-level gauges")
+    regions: list[Region] = Field(default_factory=list, description="boxes whose water volume (m³) is recorded")
 
 
 class Case(Section):
@@ -161,12 +212,13 @@ class Case(Section):
     dem: DemSection = DemSection()
     grains: list[GrainSpec] = Field(default_factory=list)
     grain_lattice: list[GrainLattice] = Field(default_factory=list)
+    pack: Optional[GrainPack] = None
     fluid: Optional[FluidSection] = None
     sph: SphSection = SphSection()
     probes: ProbeSection = ProbeSection()
 
     @model_validator(mode="after")
     def _something(self):
-        if not self.grains and not self.grain_lattice and self.fluid is None:
-            raise ValueError("a case needs [fluid], [[grains]] or [[grain_lattice]]")
+        if not self.grains and not self.grain_lattice and self.pack is None and self.fluid is None:
+            raise ValueError("a case needs [fluid], [[grains]], [[grain_lattice]] or [pack]")
         return self

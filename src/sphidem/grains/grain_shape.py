@@ -112,6 +112,20 @@ class GrainShape:
             volume = 4.0 / 3.0 * np.pi * equivalent_radius**3
         return self.scaled((volume / self.volume) ** (1.0 / 3.0))
 
+    def enclosed_volume(self) -> float:
+        """m³ inside φ = 0 as the contacts and the coupling see it (trilinear φ, sub-sampled)."""
+        return ls.enclosed_volume(self.phi, self.phi_spacing)
+
+    def with_enclosed_volume(self, volume: float) -> "GrainShape":
+        """Scaled so that φ > 0 encloses ``volume`` (m³), with ``volume`` and mass = ρ·volume as its
+        mass properties (inertia rescaled with the mass): geometry and mass agree exactly, unlike
+        the voxel-count volume of an image grain, which lies 0.5-2 % above what φ > 0 encloses."""
+        first = self.scaled_to(volume=volume)
+        shape = first.scaled((volume / first.enclosed_volume()) ** (1.0 / 3.0))
+        r = self.density * volume / shape.mass
+        return replace(shape, volume=float(volume), mass=self.density * float(volume),
+                       principal_moments=shape.principal_moments * r, image_inertia=shape.image_inertia * r)
+
     def with_density(self, density: float) -> "GrainShape":
         """The same shape with another density (mass and inertia scale with it)."""
         r = float(density) / self.density

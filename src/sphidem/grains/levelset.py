@@ -20,7 +20,6 @@ import numpy as np
 from scipy import ndimage
 
 from ..precision import REAL
-from . import levelset_kernels as lk
 
 HEAVISIDE_EPS = 0.58
 """Half-width ε of the smoothed Heaviside, in voxels."""
@@ -69,6 +68,27 @@ class MassProperties:
     """(3, 3) columns = principal axes in that frame, right-handed"""
 
 
+def refine_linear(phi: np.ndarray, refine: int) -> np.ndarray:
+    """φ interpolated (trilinear, as the contacts evaluate it) at the centres of the ``refine``³
+    sub-cells of every grid cell: shape (refine·(n − 1),) per axis. Sub-point m of an axis sits
+    at index (m + ½)/refine."""
+    out = np.asarray(phi, float)
+    f = (np.arange(refine) + 0.5) / refine
+    for a in range(3):
+        lo = np.take(out, np.arange(out.shape[a] - 1), axis=a)
+        hi = np.take(out, np.arange(1, out.shape[a]), axis=a)
+        shape = [1] * out.ndim
+        shape[a] = refine
+        lo = np.expand_dims(lo, a + 1)
+        hi = np.expand_dims(hi, a + 1)
+        w = f.reshape([1] * (a + 1) + [refine] + [1] * (out.ndim - a - 1))
+        mixed = lo * (1.0 - w) + hi * w
+        new_shape = list(out.shape)
+        new_shape[a] = (out.shape[a] - 1) * refine
+        out = mixed.reshape(new_shape)
+    return out
+
+
 def mass_properties(phi_vox: np.ndarray, voxel_size: float, density: float,
                     origin=(0.0, 0.0, 0.0), eps: float = HEAVISIDE_EPS) -> MassProperties:
     """Mass properties of the region φ > 0 of a grid whose point (i, j, k) is at
@@ -102,6 +122,18 @@ def mass_properties(phi_vox: np.ndarray, voxel_size: float, density: float,
     return MassProperties(volume, mass, com, inertia, moments, vectors)
 
 
+def enclosed_volume(phi: np.ndarray, spacing: float, refine: int = 3) -> float:
+    """Volume of the region trilinear φ > 0 (φ and ``spacing`` in one unit), sampled at the
+    centres of ``refine``³ sub-cells per grid cell: the region the contacts and the coupling see.
+
+    For the CT grains (≈ 15 voxels across) it is 0.5-2 % below the smoothed-Heaviside volume of
+    :func:`mass_properties`, which follows the voxel count: the Gaussian smoothing rounds off
+    small convex features that the relevelling does not fully restore.
+    """
+    fine = refine_linear(phi, refine)
+    return float(np.count_nonzero(fine > 0.0) * (spacing / refine) ** 3)
+
+
 def principal_frame(inertia: np.ndarray):
     """Ascending principal moments and a right-handed set of principal axes (columns).
 
@@ -131,9 +163,11 @@ def resample_to_body(phi_vox: np.ndarray, voxel_size: float, grid_origin: np.nda
     grids = np.meshgrid(*[lo[a] + voxel_size * np.arange(shape[a]) for a in range(3)], indexing="ij")
     body_pts = np.stack([g.ravel() for g in grids], axis=1)
     image_pts = com + body_pts @ axes.T
-    phi_m = (phi_vox * voxel_size).astype(REAL)
-    values, _ = lk.evaluate(phi_m, grid_origin, voxel_size, image_pts)
-    return values.reshape(tuple(shape)), lo.astype(REAL)
+    # cubic B-spline resampling: a second trilinear interpolation on top of the one the
+    # contacts do would shrink convex parts (−1 % of the volume of a 15-voxel CT grain)
+    index = ((image_pts - grid_origin) / voxel_size).T
+    values = ndimage.map_coordinates(np.asarray(phi_vox, float), index, order=3, mode="nearest") * voxel_size
+    return values.reshape(tuple(shape)).astype(REAL), lo.astype(REAL)
 
 
 def pad_width(sigma: float, margin: int) -> int:

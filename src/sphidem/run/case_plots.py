@@ -143,8 +143,15 @@ def dam_break(run_dir: Path, case) -> dict:
     return {}
 
 
+def dam_break_grains(run_dir: Path, case) -> dict:
+    """The paper's Figs 17-20 quantities of one pack (compare packs with ``sphidem study``)."""
+    from ..study.pack_motion import plot_run
+
+    return plot_run(run_dir, case)
+
+
 PLOTS = {"floating-box": floating_box, "sphere-entry": sphere_entry, "cube-settle": cube_settle,
-         "hydrostatic": hydrostatic, "dam-break": dam_break}
+         "hydrostatic": hydrostatic, "dam-break": dam_break, "dam-break-grains": dam_break_grains}
 
 
 def _fig():

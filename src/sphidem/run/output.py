@@ -41,9 +41,10 @@ class RunDirectory:
         self.log.removeHandler(self._handler)
         self._handler.close()
 
-    def start_probes(self, pressure_names, gauge_names) -> None:
+    def start_probes(self, pressure_names, gauge_names, region_names=()) -> None:
         with open(self.path / "probes.csv", "w", newline="") as fh:
-            csv.writer(fh).writerow(["t"] + [f"p_{n}" for n in pressure_names] + [f"level_{n}" for n in gauge_names])
+            csv.writer(fh).writerow(["t"] + [f"p_{n}" for n in pressure_names] + [f"level_{n}" for n in gauge_names]
+                                    + [f"volume_{n}" for n in region_names])
 
     def write_probes(self, t, values) -> None:
         with open(self.path / "probes.csv", "a", newline="") as fh:

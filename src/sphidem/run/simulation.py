@@ -19,7 +19,7 @@ from ..case.fluid_scene import build_fluid
 from ..case.scene import build_scene
 from ..dem.solver import DemSolver
 from ..errors import InputError
-from . import checkpoint
+from . import checkpoint, settling
 from ..sph.system import FluidInstabilityError
 from .guards import UnstableRun, check_fluid, check_state
 from .case_plots import case_plots
@@ -103,6 +103,8 @@ class Run:
         self.every = case.output.every or case.case.t_end / 50
         extra = extra or {}
         self.snapshot = int(extra.get("snapshot", 0))
+        self.vtk_index = int(extra.get("vtk_index", 0))
+        self.last_table_t = float(extra.get("last_table_t", -np.inf))
         self.entries = [(float(t), str(f)) for t, f in zip(extra.get("pvd_t", []), extra.get("pvd_file", []))]
         self.wall_before = float(extra.get("wall_time", 0.0))
         self.pe0 = float(extra["pe0"]) if "pe0" in extra else self._potential()
@@ -110,11 +112,14 @@ class Run:
         pr = case.probes
         self.probe_points = np.array([q.point for q in pr.pressure], float).reshape(-1, 3)
         self.gauge_xy = np.array([q.xy for q in pr.gauges], float).reshape(-1, 2)
-        self.has_probes = self.fluid is not None and (len(pr.pressure) or len(pr.gauges))
+        self.region_lo = np.array([r.min for r in pr.regions], float).reshape(-1, 3)
+        self.region_hi = np.array([r.max for r in pr.regions], float).reshape(-1, 3)
+        self.has_probes = self.fluid is not None and (len(pr.pressure) or len(pr.gauges) or len(pr.regions))
         self.probe_every = pr.every or (self.every / 10)
         self.probe_index = int(extra.get("probe_index", 0))
         if self.has_probes and not resuming:
-            self.out.start_probes([q.name for q in pr.pressure], [q.name for q in pr.gauges])
+            self.out.start_probes([q.name for q in pr.pressure], [q.name for q in pr.gauges],
+                                  [r.name for r in pr.regions])
         self.interrupt = None
 
     def _potential(self):
@@ -140,17 +145,31 @@ class Run:
     def _next_time(self):
         return self.snapshot * self.every
 
-    def _write_snapshot(self):
+    def _vtk_due(self, t, final) -> bool:
+        """VTK at every snapshot, or (with output.vtk_times) at the first snapshot at or after each
+        listed time, at t = 0 and at the end."""
+        times = self.case.output.vtk_times
+        if not times or final or self.snapshot == 0:
+            return True
+        due = False
+        while self.vtk_index < len(times) and t >= times[self.vtk_index] - 1e-9:
+            self.vtk_index += 1
+            due = True
+        return due
+
+    def _write_snapshot(self, final=False, tables=True):
         s, m = self.state, self.model
         t = self.t
-        fluid_ke = self.fluid.kinetic_energy() if self.fluid is not None else 0.0
-        if m is not None:
-            self.out.write_grains(s, self.solver.force, t)
-            self.out.write_energy(t, self.steps, self.solver.kinetic_energy(s), _potential_energy(m, s),
-                                  self.solver.report.max_overlap, self.solver.report.contact_nodes, fluid_ke)
-        else:
-            self.out.write_energy(t, self.steps, 0.0, 0.0, 0.0, 0, fluid_ke)
-        if self.case.output.vtk:
+        if tables:
+            fluid_ke = self.fluid.kinetic_energy() if self.fluid is not None else 0.0
+            if m is not None:
+                self.out.write_grains(s, self.solver.force, t)
+                self.out.write_energy(t, self.steps, self.solver.kinetic_energy(s), _potential_energy(m, s),
+                                      self.solver.report.max_overlap, self.solver.report.contact_nodes, fluid_ke)
+            else:
+                self.out.write_energy(t, self.steps, 0.0, 0.0, 0.0, 0, fluid_ke)
+            self.last_table_t = t
+        if self.case.output.vtk and self._vtk_due(t, final):
             files = []
             if m is not None:
                 files.append(self.out.write_vtk(self.snapshot, m, s))
@@ -160,8 +179,16 @@ class Run:
             self.out.write_pvd(self.entries)
         self.snapshot += 1
 
+    def _write_final(self):
+        """The final state is always in the tables and the VTK series."""
+        t, eps = self.t, 1e-12 * self.case.case.t_end
+        if self.last_table_t < t - eps:
+            self._write_snapshot(final=True)
+        elif self.case.output.vtk and (not self.entries or self.entries[-1][0] < t - eps):
+            self._write_snapshot(final=True, tables=False)
+
     def _probe(self):
-        from ..sph.probes import probe_pressure, water_level
+        from ..sph.probes import probe_pressure, water_level, water_volume
 
         while self.has_probes and self.t >= self.probe_index * self.probe_every - 1e-12:
             values = []
@@ -169,6 +196,8 @@ class Run:
                 values += [float(v) for v in probe_pressure(self.fluid, self.probe_points)]
             if len(self.gauge_xy):
                 values += [float(v) for v in water_level(self.fluid, self.gauge_xy, float(self.case.domain.size[2]))]
+            if len(self.region_lo):
+                values += [float(v) for v in water_volume(self.fluid, self.region_lo, self.region_hi)]
             self.out.write_probes(self.t, values)
             self.probe_index = int(self.t / self.probe_every) + 1
 
@@ -176,7 +205,7 @@ class Run:
         extra = checkpoint.fluid_arrays(self.fluid) if self.fluid is not None else {}
         extra["probe_index"] = self.probe_index
         checkpoint.save(self.out.path, self.state, {**extra,
-            "snapshot": self.snapshot, "pvd_t": [e[0] for e in self.entries],
+            "snapshot": self.snapshot, "vtk_index": self.vtk_index, "last_table_t": self.last_table_t, "pvd_t": [e[0] for e in self.entries],
             "pvd_file": np.array([e[1] for e in self.entries], dtype=str), "wall_time": wall, "pe0": self.pe0})
 
     # --- loop ---------------------------------------------------------------------
@@ -240,8 +269,8 @@ class Run:
             status, message = "interrupted", f"{exc}; resume with: sphidem run --resume {self.out.path}"
         finally:
             self._restore_signals(handlers)
-        if status == "completed" and self.entries and self.entries[-1][0] < self.t - 1e-12 * t_end:
-            self._write_snapshot()  # the final state is always in the tables and the VTK series
+        if status == "completed":
+            self._write_final()
         wall = self.wall_before + time.perf_counter() - start
         self._checkpoint(wall)
         summary = self._summary(status, message, wall, steps_here, time.perf_counter() - start)
@@ -331,10 +360,35 @@ def prepare(spec: str, sets=(), t_end=None, dp=None, out: str | None = None, par
         n = len(bad_pairs) + len(bad_walls)
         raise InputError(source, "overlaps at start: " + "; ".join(parts) + (f" (and {n - 10} more)" if n > 10 else "")
                          + " — move them apart or set run.relax_overlaps = true", field="grains")
+    if case.pack is not None:
+        _settle_pack(solver, scene, case, source, base)
     if case.fluid is not None:
         scene.fluid = build_fluid(case, source, scene.model, scene.state)
     run_dir = Path(out or case.output.dir or f"runs/{case.case.name}")
     return case, source, scene, run_dir
+
+
+def _settle_pack(solver, scene, case, source, base):
+    """Settle the [pack] (or load the settled state it names) before the water is released."""
+    key = settling.pack_key(case)
+    spec = case.pack
+    if spec.settled_file:
+        path = Path(spec.settled_file)
+        path = path if path.is_absolute() or base is None else Path(base) / path
+        scene.state = settling.load(path, key, scene.model.n_grains, source)
+        scene.settle_report = {"loaded": str(path)}
+    elif spec.settle_time > 0:
+        scene.settle_report = settling.settle(solver, scene.state, case)
+
+
+def _describe_settling(report) -> str:
+    if not report:
+        return "not settled (pack.settle_time = 0)"
+    if "loaded" in report:
+        return f"settled state loaded from {report['loaded']}"
+    word = "settled" if report["settled"] else "NOT at rest after"
+    return (f"{word} in {report['steps']} DEM steps ({report['wall_s']:.1f} s wall), final KE / PE released "
+            f"{report['kinetic_over_released']:.2g}, largest overlap {report['max_overlap']:.3g} m")
 
 
 def _check_inside(scene, case, source):
@@ -351,6 +405,10 @@ def start(case, source, scene, run_dir: Path, parallel=None, progress=None, max_
         raise InputError(run_dir, "holds a run already: choose another --out, or --resume it")
     run = Run(case, source, scene, run_dir, parallel=parallel)
     (run_dir / "case.toml").write_text(f"# resolved from {source}\n" + loader.to_toml(case))
+    if case.pack is not None:
+        settling.save(run_dir / settling.NAME, scene.state, settling.pack_key(case))
+        run.out.log.info("pack of %d %s grains: %s; settled state in %s", scene.model.n_grains, case.pack.shape,
+                         _describe_settling(scene.settle_report), settling.NAME)
     return run.run(progress, max_steps)
 
 
@@ -360,6 +418,9 @@ def resume(run_dir: Path, parallel=None, progress=None, max_steps=None) -> dict:
         raise InputError(run_dir, "no checkpoint.npz here to resume from")
     case, source, base = loader.load_case(str(run_dir / "case.toml"))
     scene = build_scene(case, source, base)
+    if case.pack is not None:  # the fluid was cut around the settled grains
+        scene.state = settling.load(run_dir / settling.NAME, settling.pack_key(case), scene.model.n_grains,
+                                    run_dir, field=settling.NAME)
     if case.fluid is not None:
         scene.fluid = build_fluid(case, source, scene.model, scene.state)
     state, extra = checkpoint.load(run_dir)

@@ -99,6 +99,15 @@ def water_level(system, gauges, z_top, dz=None):
     return out
 
 
+def water_volume(system, lo, hi) -> np.ndarray:
+    """m³ of water in boxes [lo_k, hi_k] (K, 3): Σ m_i/ρ0 over the fluid particles inside."""
+    x = system.fluid_x
+    lo = np.asarray(lo, float).reshape(-1, 3)
+    hi = np.asarray(hi, float).reshape(-1, 3)
+    volume = system.fluid_mass / system.params.rho0
+    return np.array([volume * np.count_nonzero(np.all((x >= a) & (x < b), axis=1)) for a, b in zip(lo, hi)])
+
+
 class CsvSeries:
     """A CSV time series: header row, then one row per :meth:`write` (flushed)."""
 

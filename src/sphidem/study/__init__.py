@@ -1,0 +1,1 @@
+"""Studies built from several runs (the paper's §4 comparison)."""
