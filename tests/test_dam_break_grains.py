@@ -83,10 +83,14 @@ def test_run_writes_the_figure_quantities(pack_runs):
     assert len(rows) > 2
     assert json.loads((out / "comparison.json").read_text()) == head
     for name in ("fig17_fluid_kinetic_energy", "fig18_mean_displacement", "fig19_top_grain", "fig20_mean_velocity",
-                 "water_behind_pack"):
+                 "water_behind_pack", "fig13_irregular_velocity", "fig16_cube_pressure"):
         assert (out / f"{name}.png").stat().st_size > 1000
     # the fluid has not reached the pack yet: all water still upstream, 0.3 × 0.4 × 0.3 m³
     assert head["cube"]["final_water_upstream_m3"] == pytest.approx(0.036, rel=1e-9)
+    # the three regions tile the tank: their volumes add up to all the water at every sample
+    probes = np.genfromtxt(runs["irregular"][2] / "probes.csv", delimiter=",", names=True)
+    total = probes["volume_upstream"] + probes["volume_pack"] + probes["volume_downstream"]
+    np.testing.assert_allclose(total, 0.3 * 0.4 * 0.3, rtol=1e-12)
 
 
 def test_cubes_settle_into_stacks_at_rest():

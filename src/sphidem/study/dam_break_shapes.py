@@ -8,7 +8,9 @@ Runs the ``dam-break-grains`` case once per pack shape into ``<out>/cube`` and
   the common snapshot times, and the velocity difference (V_irregular − V_cube)/V_irregular
   (Fig 20b; left empty while V_irregular < 2 % of its maximum, before the water arrives);
 - ``fig17_fluid_kinetic_energy.png``, ``fig18_mean_displacement.png``, ``fig19_top_grain.png``,
-  ``fig20_mean_velocity.png``, ``water_behind_pack.png``.
+  ``fig20_mean_velocity.png``, ``water_behind_pack.png``;
+- ``fig13_irregular_velocity.png`` … ``fig16_cube_pressure.png``: the VTK snapshots at the
+  paper's times (fluid speed and pressure with the grains).
 """
 
 from __future__ import annotations
@@ -22,6 +24,7 @@ import numpy as np
 
 from ..case import loader
 from .pack_motion import COLUMNS, pack_motion, water_volumes
+from .snapshots import snapshot_figure
 
 log = logging.getLogger(__name__)
 CASE = "dam-break-grains"
@@ -83,6 +86,12 @@ def compare(out: Path) -> dict:
             w.writerow(["" if not np.isfinite(v) else f"{v:.9g}" for v in row])
     volumes = {s: water_volumes(out / s) for s in SHAPES}
     _plots(out, cols, volumes, {s: data[s]["top_id"] for s in SHAPES})
+    case, _, _ = loader.load_case(str(out / "cube" / "case.toml"))
+    figs = {("irregular", "velocity"): 13, ("cube", "velocity"): 14, ("irregular", "pressure"): 15,
+            ("cube", "pressure"): 16}
+    for (s, field), number in figs.items():
+        snapshot_figure(out / s, field, out / f"fig{number}_{s}_{field}.png", case.output.vtk_times or None,
+                        f"Fig {number}: {s} pack, fluid {field}", case.domain.size)
     head = {}
     for s in SHAPES:
         head[s] = {"final_mean_dx_m": float(cols[f"{s}_mean_dx"][-1]), "final_mean_dz_m": float(cols[f"{s}_mean_dz"][-1]),
