@@ -102,22 +102,9 @@ def build_scene(case: Case, source: str, base: Path | None, parallel: bool | Non
         w.append(spec.angular_velocity)
         fixed.append(spec.fixed)
         names.append(shape_list[-1].name)
-    for k, lat in enumerate(case.grain_lattice):
-        pool, which, sites, quats = _lattice(lat, source, k)
+    def add_group(pool, which, sites, quats, prefix=""):
         offset = len(shape_list)
-        shape_list += pool
-        for n in range(lat.count):
-            grain_shape.append(offset + int(which[n]))
-            x.append(sites[n])
-            q.append(quats[n])
-            v.append((0.0, 0.0, 0.0))
-            w.append((0.0, 0.0, 0.0))
-            fixed.append(False)
-            names.append(pool[int(which[n])].name)
-    if case.pack is not None:
-        pool, which, sites, quats = place_pack(case.pack, case.domain.size, source)
-        offset = len(shape_list)
-        shape_list += pool
+        shape_list.extend(pool)
         for n in range(len(sites)):
             grain_shape.append(offset + int(which[n]))
             x.append(sites[n])
@@ -125,7 +112,12 @@ def build_scene(case: Case, source: str, base: Path | None, parallel: bool | Non
             v.append((0.0, 0.0, 0.0))
             w.append((0.0, 0.0, 0.0))
             fixed.append(False)
-            names.append(f"{case.pack.shape}:{pool[int(which[n])].name}")
+            names.append(prefix + pool[int(which[n])].name)
+
+    for k, lat in enumerate(case.grain_lattice):
+        add_group(*_lattice(lat, source, k))
+    if case.pack is not None:
+        add_group(*place_pack(case.pack, case.domain.size, source), prefix=f"{case.pack.shape}:")
     if not shape_list:
         return Scene(None, None, [])
     d = case.dem
