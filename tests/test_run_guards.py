@@ -40,11 +40,19 @@ def test_fluid_leaving_domain(tmp_path):
 
 
 def test_density_out_of_range(tmp_path):
-    def corrupt(f):
-        f.fluid_rho[3] = 3.0 * f.params.rho0
+    """A few particles out of the density range are excluded, as DualSPHysics does; many stop the run."""
+    def corrupt_one(f):
+        f.fluid_rho[3] = 0.65 * f.params.rho0  # (a high density would blast its neighbours away first)
 
-    s = start_with(tmp_path, "rho", corrupt)
-    assert s["status"] == "unstable" and ("density" in s["message"] or "non-finite" in s["message"])
+    s = start_with(tmp_path, "rho1", corrupt_one)
+    assert s["status"] == "completed" and s["fluid_excluded"] == 1
+    assert "density out of [0.7, 1.3]" in (tmp_path / "rho1" / "log.txt").read_text()
+
+    def corrupt_many(f):
+        f.fluid_rho[: f.n_fluid // 20] = 0.5 * f.params.rho0
+
+    s = start_with(tmp_path, "rho2", corrupt_many)
+    assert s["status"] == "unstable" and "density out of" in s["message"] and "ids" in s["message"]
 
 
 def test_time_step_collapse(tmp_path):

@@ -41,9 +41,19 @@ class OutputSection(Section):
 class RunSection(Section):
     checkpoint_minutes: float = Field(10.0, gt=0, description="wall-clock minutes between checkpoints")
     parallel: bool = Field(True, description="threaded kernels (False: the serial twins; same results)")
-    max_fluid_out_fraction: float = Field(0.01, ge=0, le=1, description="fraction of fluid particles allowed to leave the domain")
+    max_fluid_out_fraction: float = Field(0.01, ge=0, le=1, description="fraction of the fluid particles that may be "
+                                          "excluded (left the domain or the density range) before the run stops")
+    rho_out: tuple[float, float] = Field((0.7, 1.3), description="fluid particles with a density outside these "
+                                         "multiples of ρ0 are excluded (DualSPHysics RhopOutMin/Max: 700/1300 kg/m³)")
     relax_overlaps: bool = Field(False, description="separate grains overlapping at start by a short DEM relaxation")
     max_initial_overlap: float = Field(0.05, ge=0, description="largest initial overlap accepted, as a fraction of the grain's equivalent radius")
+
+    @field_validator("rho_out")
+    @classmethod
+    def _rho_out(cls, v):
+        if not (0.0 < v[0] < 1.0 < v[1]):
+            raise ValueError("expected [low, high] with 0 < low < 1 < high (multiples of ρ0)")
+        return v
 
 
 class DomainSection(Section):

@@ -52,6 +52,7 @@ def fluid_arrays(fluid) -> dict:
     out.update({f"fb_{k}": getattr(fluid.bound, k) for k in BOUND_FIELDS})
     out["f_t"] = fluid.t
     out["f_n_steps"] = fluid.n_steps
+    out["f_n_excluded"] = fluid.n_excluded
     out["f_dt_first"] = fluid._dt_first if fluid._dt_first is not None else -1.0
     return out
 
@@ -65,6 +66,7 @@ def restore_fluid(fluid, extra: dict) -> None:
     fluid.bound = BoundaryParticles(*(np.ascontiguousarray(extra[f"fb_{k}"]) for k in BOUND_FIELDS))
     fluid.t = float(extra["f_t"])
     fluid.n_steps = int(extra["f_n_steps"])
+    fluid.n_excluded = int(extra.get("f_n_excluded", 0))
     dt_first = float(extra["f_dt_first"])
     fluid._dt_first = None if dt_first < 0 else dt_first
     fluid._bound_list = None

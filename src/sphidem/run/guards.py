@@ -39,18 +39,32 @@ def check_state(state, solver, case) -> None:
                           "is too large or the stiffness too low for these speeds")
 
 
-def check_fluid(fluid, case) -> None:
-    """Fluid particles leaving the domain (beyond the count/fraction limit), density out of range."""
-    where = f"step {fluid.n_steps}, t = {fluid.t:.6g} s"
+def check_fluid(fluid, case) -> np.ndarray:
+    """Exclude fluid particles that left the domain or whose density left ``run.rho_out``·ρ0
+    (DualSPHysics' RhopOut: 700-1300 kg/m³ for water), as DualSPHysics does; stop the run when
+    more than ``run.max_fluid_out_fraction`` of the fluid has been excluded. Returns the ids
+    excluded now."""
     x = fluid.fluid_x
     out = np.any(x < fluid.domain_lo, axis=1) | np.any(x > fluid.domain_hi, axis=1)
-    n_out = int(out.sum())
-    if n_out > max(0, case.run.max_fluid_out_fraction * fluid.n_fluid):
-        raise UnstableRun(f"{where}: {n_out} fluid particles ({n_out / fluid.n_fluid:.2%}) left the domain "
-                          f"(limit {case.run.max_fluid_out_fraction:.2%}); ids {fluid.fluid_id[out][:10].tolist()}")
     rho0 = fluid.params.rho0
-    bad = (fluid.fluid_rho < 0.5 * rho0) | (fluid.fluid_rho > 1.5 * rho0)
-    if bad.any():
-        raise UnstableRun(f"{where}: fluid density out of [0.5, 1.5]·ρ0 for {int(bad.sum())} particles "
-                          f"(ids {fluid.fluid_id[bad][:10].tolist()}, ρ from {fluid.fluid_rho.min():.4g} "
-                          f"to {fluid.fluid_rho.max():.4g} kg/m³)")
+    lo, hi = case.run.rho_out
+    dense = (fluid.fluid_rho < lo * rho0) | (fluid.fluid_rho > hi * rho0)
+    if not (out.any() or dense.any()):
+        return np.zeros(0, np.int64)
+    where = f"step {fluid.n_steps}, t = {fluid.t:.6g} s"
+    n_out, n_dense = int(out.sum()), int((dense & ~out).sum())
+    rho = fluid.fluid_rho[dense]
+    detail = []
+    if n_out:
+        detail.append(f"{n_out} left the domain (ids {fluid.fluid_id[out][:10].tolist()})")
+    if n_dense:
+        detail.append(f"{n_dense} had a density out of [{lo:g}, {hi:g}]·ρ0 (ids {fluid.fluid_id[dense & ~out][:10].tolist()}, "
+                      f"ρ from {rho.min():.4g} to {rho.max():.4g} kg/m³)")
+    ids = fluid.exclude_fluid(out | dense)
+    total = fluid.n_fluid + fluid.n_excluded
+    if fluid.n_excluded > case.run.max_fluid_out_fraction * total:
+        raise UnstableRun(f"{where}: fluid particles excluded: " + "; ".join(detail)
+                          + f"; {fluid.n_excluded} excluded in all ({fluid.n_excluded / total:.2%}, "
+                          f"limit {case.run.max_fluid_out_fraction:.2%})")
+    fluid.last_exclusion = f"{where}: excluded " + "; ".join(detail)
+    return ids

@@ -301,7 +301,8 @@ class Run:
         if self.model is not None:
             check_state(self.state, self.solver, self.case)
         if self.fluid is not None:
-            check_fluid(self.fluid, self.case)
+            if check_fluid(self.fluid, self.case).size:
+                self.out.log.info("%s", self.fluid.last_exclusion)
 
     def _summary(self, status, message, wall, steps_here, wall_here):
         s, m, f = self.state, self.model, self.fluid
@@ -317,7 +318,7 @@ class Run:
                         "potential_energy_released": self.pe0 - _potential_energy(m, s),
                         "max_overlap": self.solver.report.max_overlap})
         if f is not None:
-            out.update({"dp": f.params.dp, "fluid_kinetic_energy": f.kinetic_energy(),
+            out.update({"dp": f.params.dp, "fluid_kinetic_energy": f.kinetic_energy(), "fluid_excluded": f.n_excluded,
                         "particle_steps_per_second": rate * f.n_fluid, "boundary": f.params.boundary})
         return out
 

@@ -147,6 +147,7 @@ class FluidSystem:
         self.fluid_rho = np.ascontiguousarray(self.fluid_rho, dtype=REAL)
         self.fluid_id = np.arange(n, dtype=INDEX)
         self.fluid_acc = np.zeros((n, 3), REAL)
+        self.n_excluded = 0
         self.grid = CellGrid.covering(self.domain_lo, self.domain_hi, 2.0 * self.h)
         if self.bound_rho is None:
             self.bound_rho = self._initial_bound_rho()
@@ -213,6 +214,17 @@ class FluidSystem:
         self.fluid_rho = np.ascontiguousarray(self.fluid_rho[order])
         self.fluid_acc = np.ascontiguousarray(self.fluid_acc[order])
         self.fluid_id = self.fluid_id[order]
+
+    def exclude_fluid(self, mask) -> np.ndarray:
+        """Remove the fluid particles of ``mask`` (DualSPHysics' excluded particles: out of the
+        domain or of the density range); returns their ids."""
+        keep = ~np.asarray(mask, bool)
+        ids = self.fluid_id[~keep]
+        for name in ("fluid_x", "fluid_v", "fluid_rho", "fluid_acc", "fluid_id"):
+            setattr(self, name, np.ascontiguousarray(getattr(self, name)[keep]))
+        self.n_excluded += int(ids.size)
+        self._bound_list = None
+        return ids
 
     # ---------------------------------------------------------------- physics
     @property
