@@ -33,10 +33,12 @@ def snapshot_figure(run_dir: Path, field: str, out_png: Path, times=None, title:
     run_dir = Path(run_dir)
     fluid = _series(run_dir / "fluid.pvd")
     grains = dict(_series(run_dir / "grains.pvd"))
+    if times is not None:  # the snapshot nearest each time asked, if the run got there
+        picked = [min(fluid, key=lambda e: abs(e[0] - t)) for t in times]
+        reached = [e for e, t in zip(picked, times) if abs(e[0] - t) <= 0.02 * max(t, 1e-3) + 0.011]
+        fluid = reached or fluid[-6:]  # none reached (a short run): what there is
     if not fluid:
         return None
-    if times is not None:
-        fluid = [min(fluid, key=lambda e: abs(e[0] - t)) for t in times]
     label, cmap = FIELDS[field]
     data = []
     for t, path in fluid:
