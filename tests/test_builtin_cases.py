@@ -12,6 +12,9 @@ FAST = {
     "sphere-entry": ["fluid.dp=0.008"],
     "cube-settle": ["fluid.dp=0.008"],
     "dam-break": ["fluid.dp=0.04"],
+    # a short settling (the CT pack's full one is 72 500 DEM steps); the full settling is
+    # tested on the cube pack in test_dam_break_grains.py
+    "dam-break-grains": ["pack.settle_time=0.05"],
 }
 
 

@@ -39,6 +39,29 @@ def test_fluid_leaving_domain(tmp_path):
     assert s["status"] == "unstable" and "left the domain" in s["message"] and "ids" in s["message"]
 
 
+def test_fluid_through_wall_excluded(tmp_path):
+    """A particle pushed past the first layer of floor particles has leaked through the wall:
+    it is excluded (it would otherwise set the time step through its speed), the run goes on."""
+    def corrupt(f):
+        i = int(np.argmin(f.fluid_x[:, 2]))
+        f.fluid_x[i, 2] = -0.8 * f.params.dp
+        f.fluid_v[i] = [0.0, 0.0, -3.0]
+
+    s = start_with(tmp_path, "wall", corrupt)
+    assert s["status"] == "completed" and s["fluid_excluded"] == 1
+    assert "passed through a wall" in (tmp_path / "wall" / "log.txt").read_text()
+
+
+def test_through_walls_mask():
+    """Only points more than dp/2 behind a wall surface count; the open top does not."""
+    from sphidem.run.guards import through_walls
+
+    x = np.array([[0.5, 0.5, -0.004], [0.5, 0.5, -0.006], [1.006, 0.5, 0.5], [0.5, -0.006, 0.5],
+                  [0.5, 0.5, 3.0], [0.5, 0.5, 0.5]])
+    assert through_walls(x, (1.0, 1.0, 1.0), True, 0.01).tolist() == [False, True, True, True, False, False]
+    assert through_walls(x, (1.0, 1.0, 1.0), False, 0.01)[4]
+
+
 def test_density_out_of_range(tmp_path):
     """A few particles out of the density range are excluded, as DualSPHysics does; many stop the run."""
     def corrupt_one(f):

@@ -3,6 +3,8 @@
     .venv/bin/sphidem study dam-break-shapes --out runs/study-12.5mm --dp 0.0125
     .venv/bin/python docs/validation/dam_break_grains/collect.py runs/study-12.5mm
 
+The files go to a subfolder named for the resolution (``dp12.5mm/``, ``dp20mm/``).
+
 (The committed runs were started as two `sphidem run dam-break-grains --set pack.shape=...
 --serial` processes side by side, one per core, into runs/study-12.5mm/{cube,irregular}; the
 study command then found them completed and only compared them.)
@@ -16,7 +18,9 @@ from pathlib import Path
 from sphidem.study.dam_break_shapes import compare
 
 study = Path(sys.argv[1])
-here = Path(__file__).parent
+dp = json.loads((study / "cube" / "summary.json").read_text())["dp"]
+here = Path(__file__).parent / f"dp{dp * 1000:g}mm"
+here.mkdir(exist_ok=True)
 head = compare(study)
 for f in sorted(study.glob("*.png")) + [study / "comparison.csv", study / "comparison.json"]:
     shutil.copy(f, here / f.name)

@@ -1,10 +1,11 @@
-"""Cube pack at two resolutions over the time both reached: mean X displacement, mean grain
-speed and fluid kinetic energy (the 12.5 mm run stopped at t ≈ 0.30 s, see dam_break_grains.md).
+"""Packs at two resolutions over the time all runs reached: mean X displacement, mean grain
+speed and fluid kinetic energy (see dam_break_grains.md).
 
     .venv/bin/python docs/validation/dam_break_grains/resolution_check.py \
-        runs/study-20mm/cube runs/study-12.5mm/cube
+        runs/study-20mm/cube runs/study-12.5mm/cube runs/study-20mm/irregular runs/study-12.5mm/irregular
 """
 
+import json
 import sys
 from pathlib import Path
 
@@ -23,7 +24,8 @@ fig, axes = plt.subplots(1, 3, figsize=(14, 4))
 rows = []
 for r, d in data.items():
     sel = d["t"] <= t_common + 1e-9
-    label = f"{r.parent.name}/{r.name}"
+    dp = json.loads((r / "summary.json").read_text())["dp"]
+    label = f"{r.name}, dp = {dp * 1000:g} mm"
     axes[0].plot(d["t"][sel], 1e3 * d["mean_dx"][sel], label=label)
     axes[1].plot(d["t"][sel], d["mean_speed"][sel], label=label)
     axes[2].plot(d["t"][sel], d["fluid_kinetic_energy"][sel], label=label)
@@ -34,7 +36,7 @@ for ax, yl in zip(axes, ("mean X displacement (mm)", "mean grain speed (m/s)", "
     ax.set_ylabel(yl)
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8)
-fig.suptitle("cube pack: resolution check over the common time", fontsize=10)
+fig.suptitle("resolution check over the common time", fontsize=10)
 fig.tight_layout()
 out = Path(__file__).parent
 fig.savefig(out / "resolution_check.png", dpi=110)

@@ -42,7 +42,7 @@ class RunSection(Section):
     checkpoint_minutes: float = Field(10.0, gt=0, description="wall-clock minutes between checkpoints")
     parallel: bool = Field(True, description="threaded kernels (False: the serial twins; same results)")
     max_fluid_out_fraction: float = Field(0.01, ge=0, le=1, description="fraction of the fluid particles that may be "
-                                          "excluded (left the domain or the density range) before the run stops")
+                                          "excluded (left the domain, passed through a wall or left the density range) before the run stops")
     rho_out: tuple[float, float] = Field((0.7, 1.3), description="fluid particles with a density outside these "
                                          "multiples of ρ0 are excluded (DualSPHysics RhopOutMin/Max: 700/1300 kg/m³)")
     relax_overlaps: bool = Field(False, description="separate grains overlapping at start by a short DEM relaxation")

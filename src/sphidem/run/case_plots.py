@@ -20,8 +20,48 @@ def _grains(run_dir: Path):
     return g[g["id"] == 0]
 
 
+HEAVE_ADDED_MASS = 0.68
+"""Heave added mass of a floating square box of beam a and draft d as a fraction of its mass
+ρ_f a² d: half the infinite-fluid added mass of its double body (a square prism a × a × 2d,
+C_A ≈ 0.68 on the volume a²·2d for 2d/a = 1, DNV-RP-H103 Table A-2), i.e. the rigid-lid
+(high-frequency) limit, without the tank walls."""
+
+
+def extrema_times(t, z):
+    """Times of the interior local maxima and minima of z(t), refined by a parabola through
+    each extremum and its two neighbours (s, ascending)."""
+    t, z = np.asarray(t, float), np.asarray(z, float)
+    dz = np.diff(z)
+    k = np.nonzero(dz[:-1] * dz[1:] < 0)[0] + 1
+    out = []
+    for i in k:
+        z0, z1, z2 = z[i - 1], z[i], z[i + 1]
+        den = z0 - 2.0 * z1 + z2
+        frac = 0.5 * (z0 - z2) / den if den != 0.0 else 0.0
+        out.append(t[i] + frac * 0.5 * (t[i + 1] - t[i - 1]))
+    return np.array(out)
+
+
+def heave_period(t, z, amplitude_floor=0.05):
+    """Period of a damped heave oscillation z(t) (s): twice the mean time between successive
+    extrema, counting only swings larger than ``amplitude_floor`` of the first one (so that the
+    noise of a settled body does not count); NaN with fewer than three such extrema."""
+    te = extrema_times(t, z)
+    if te.size < 3:
+        return float("nan")
+    ze = np.interp(te, t, z)
+    swing = np.abs(np.diff(ze))
+    keep = swing >= amplitude_floor * swing[0]
+    last = np.argmin(keep) if not keep.all() else keep.size  # first swing below the floor ends the count
+    if last < 2:
+        return float("nan")
+    return float(2.0 * (te[last] - te[0]) / last)
+
+
 def floating_box(run_dir: Path, case) -> dict:
-    """Centre height of grain 0 vs time, against the Archimedes equilibrium d = (ρs/ρf)·h."""
+    """Centre height of grain 0 vs time, against the Archimedes equilibrium d = (ρs/ρf)·h, and
+    the heave period against T0 = 2π√(d/g) (no added mass) and T0·√(1 + C_a) (C_a =
+    :data:`HEAVE_ADDED_MASS`)."""
     spec = case.grains[0]
     h = spec.size[2]
     depth = max(b.max[2] for b in case.fluid.blocks)
@@ -31,15 +71,21 @@ def floating_box(run_dir: Path, case) -> dict:
     late = g["t"] >= 0.5 * g["t"].max()
     z_mean = float(g["z"][late].mean())
     measured_draft = depth - (z_mean - h / 2)
+    grav = float(np.linalg.norm(case.dem.gravity))
+    t0 = 2.0 * np.pi * np.sqrt(draft / grav)
+    t_added = t0 * np.sqrt(1.0 + HEAVE_ADDED_MASS)
+    period = heave_period(g["t"], g["z"])
     fig, ax = _fig()
     ax.plot(g["t"], g["z"], label="sphidem: box centre")
     ax.axhline(z_eq, color="k", ls="--", label=f"Archimedes: draft {draft * 1000:.1f} mm")
     ax.set_xlabel("t (s)")
     ax.set_ylabel("z of the centre (m)")
     ax.set_title(f"floating box: draft {measured_draft * 1000:.1f} mm vs {draft * 1000:.1f} mm "
-                 f"({(measured_draft - draft) / h:+.1%} of h)", fontsize=9)
+                 f"({(measured_draft - draft) / h:+.1%} of h); heave period {period:.3f} s "
+                 f"(2π√(d/g) = {t0:.3f} s, with added mass {t_added:.3f} s)", fontsize=8)
     _save(fig, ax, run_dir, "floating_box_draft.png")
-    return {"draft_measured_m": measured_draft, "draft_archimedes_m": draft, "error_fraction_of_h": (measured_draft - draft) / h}
+    return {"draft_measured_m": measured_draft, "draft_archimedes_m": draft, "error_fraction_of_h": (measured_draft - draft) / h,
+            "heave_period_s": period, "heave_period_no_added_mass_s": t0, "heave_period_added_mass_s": t_added}
 
 
 def sphere_entry(run_dir: Path, case) -> dict:

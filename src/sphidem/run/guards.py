@@ -39,13 +39,27 @@ def check_state(state, solver, case) -> None:
                           "is too large or the stiffness too low for these speeds")
 
 
+def through_walls(x, size, open_top: bool, dp: float) -> np.ndarray:
+    """Mask of the points that passed through a tank wall: more than dp/2 behind a wall's
+    surface (the walls are the planes 0 and ``size`` of each axis), i.e. beyond the first
+    layer of wall particles, where a fluid particle has no physical place."""
+    tol = 0.5 * dp
+    size = np.asarray(size, float)
+    out = np.any(x < -tol, axis=1) | np.any(x[:, :2] > size[:2] + tol, axis=1)
+    if not open_top:
+        out |= x[:, 2] > size[2] + tol
+    return out
+
+
 def check_fluid(fluid, case) -> np.ndarray:
-    """Exclude fluid particles that left the domain or whose density left ``run.rho_out``·ρ0
-    (DualSPHysics' RhopOut: 700-1300 kg/m³ for water), as DualSPHysics does; stop the run when
-    more than ``run.max_fluid_out_fraction`` of the fluid has been excluded. Returns the ids
-    excluded now."""
+    """Exclude fluid particles that left the domain, passed through a tank wall
+    (:func:`through_walls`) or whose density left ``run.rho_out``·ρ0 (DualSPHysics' RhopOut:
+    700-1300 kg/m³ for water), as DualSPHysics does with its domain and density limits; stop
+    the run when more than ``run.max_fluid_out_fraction`` of the fluid has been excluded.
+    Returns the ids excluded now."""
     x = fluid.fluid_x
     out = np.any(x < fluid.domain_lo, axis=1) | np.any(x > fluid.domain_hi, axis=1)
+    out |= through_walls(x, case.domain.size, case.domain.open_top, fluid.params.dp)
     rho0 = fluid.params.rho0
     lo, hi = case.run.rho_out
     dense = (fluid.fluid_rho < lo * rho0) | (fluid.fluid_rho > hi * rho0)
@@ -56,7 +70,7 @@ def check_fluid(fluid, case) -> np.ndarray:
     rho = fluid.fluid_rho[dense]
     detail = []
     if n_out:
-        detail.append(f"{n_out} left the domain (ids {fluid.fluid_id[out][:10].tolist()})")
+        detail.append(f"{n_out} left the domain or passed through a wall (ids {fluid.fluid_id[out][:10].tolist()})")
     if n_dense:
         detail.append(f"{n_dense} had a density out of [{lo:g}, {hi:g}]·ρ0 (ids {fluid.fluid_id[dense & ~out][:10].tolist()}, "
                       f"ρ from {rho.min():.4g} to {rho.max():.4g} kg/m³)")

@@ -39,6 +39,10 @@ def _rows(name, case, ref: dict):
     elif name == "floating-box":
         e = ref["error_fraction_of_h"]
         rows.append(("draft error / box height", e, 0.0, 0.02, abs(e) <= 0.02))
+        if "heave_period_s" in ref:
+            lo, hi, T = ref["heave_period_no_added_mass_s"], ref["heave_period_added_mass_s"], ref["heave_period_s"]
+            rows.append(("heave period (s), between no added mass and rigid-lid added mass", T,
+                         f"{lo:.4g}-{hi:.4g}", "band", bool(lo <= T <= hi)))
     elif name.startswith("sphere-entry"):
         summary = reference("sphere_water_entry_summary.csv")
         rho = ref["density"]
