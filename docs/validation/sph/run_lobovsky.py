@@ -1,40 +1,56 @@
-"""Lobovsky et al. (2014) dam break (H = 0.3 m): run and keep the probe time series.
+"""Lobovsky et al. (2014) dam break (H = 0.3 m): run (resumably) and keep the probe time series.
 
-    NUMBA_NUM_THREADS=1 .venv/bin/python docs/validation/sph/run_lobovsky.py --dp 0.015 --boundary dbc
+    NUMBA_NUM_THREADS=1 .venv/bin/python docs/validation/sph/run_lobovsky.py --dp 0.01 --boundary dbc
 
-Writes docs/validation/sph/lobovsky_<boundary>_dp<mm>mm_probes.csv (t, sensor1-4 Pa, H1-H4 m)
-and ..._summary.json; the run directory (VTK) goes to a temporary folder.
+The run goes through `sphidem run` (guards, checkpoints, fluid exclusion) into
+runs/lobovsky-<boundary>-<dp>mm; run the same command again to resume an interrupted run
+(bitwise). The wall pressure probes sit half a spacing inside the fluid, at x = 1.61 − dp/2.
+When the run has finished, writes docs/validation/sph/lobovsky_<boundary>_dp<mm>mm_probes.csv
+(t, p_sensor1-4 Pa, level_H1-H4 m) and ..._summary.json.
 """
 
 import argparse
 import json
-import os
 import shutil
-import tempfile
+from pathlib import Path
 
-from sphidem.sph import run_fluid_case
+from sphidem.run import simulation
 
-HERE = os.path.dirname(os.path.abspath(__file__))
+HERE = Path(__file__).parent
+SENSOR_Z = (0.003, 0.015, 0.03, 0.08)  # m, Lobovsky et al. 2014, H = 300 mm
+TANK_X, MID_Y = 1.61, 0.075
 
 
 def main():
     ap = argparse.ArgumentParser()
-    ap.add_argument("--dp", type=float, default=0.015)
-    ap.add_argument("--boundary", default="dbc")
-    ap.add_argument("--t-end", type=float, default=1.25)
+    ap.add_argument("--dp", type=float, default=0.01)
+    ap.add_argument("--boundary", default="dbc", choices=("dbc", "mdbc"))
+    ap.add_argument("--t-end", type=float, default=1.0)
     ap.add_argument("--probe-dt", type=float, default=0.002)
+    ap.add_argument("--out", default=None)
     a = ap.parse_args()
     tag = f"lobovsky_{a.boundary}_dp{a.dp * 1000:g}mm"
-    out = tempfile.mkdtemp(prefix=tag)
-    run_fluid_case("dam-break", a.dp, a.t_end, out, probe_dt=a.probe_dt, boundary=a.boundary)
-    shutil.copy(os.path.join(out, "probes.csv"), os.path.join(HERE, f"{tag}_probes.csv"))
-    with open(os.path.join(out, "summary.json")) as f:
-        summary = json.load(f)
-    with open(os.path.join(HERE, f"{tag}_summary.json"), "w") as f:
-        json.dump(summary, f, indent=2)
-    shutil.rmtree(out)
-    print(json.dumps({k: summary[k] for k in ("steps", "n_fluid", "n_boundary", "wall_time_s",
-                                              "particle_steps_per_s")}))
+    run_dir = Path(a.out or f"runs/lobovsky-{a.boundary}-{a.dp * 1000:g}mm")
+    done = run_dir / "summary.json"
+    if done.exists() and json.loads(done.read_text())["status"] == "completed":
+        summary = json.loads(done.read_text())
+    elif (run_dir / "checkpoint.npz").exists():
+        summary = simulation.resume(run_dir, parallel=False)
+    else:
+        x = TANK_X - 0.5 * a.dp
+        sensors = ", ".join(f'{{ name = "sensor{i + 1}", point = [{x:.6g}, {MID_Y}, {z}] }}'
+                            for i, z in enumerate(SENSOR_Z))
+        sets = [f'sph.boundary="{a.boundary}"', f"probes.pressure=[{sensors}]", f"probes.every={a.probe_dt}",
+                "output.vtk_times=[0.0, 0.25, 0.5, 0.75, 1.0]", "run.parallel=false"]
+        case, source, scene, run_dir = simulation.prepare("dam-break", sets, dp=a.dp, t_end=a.t_end,
+                                                          out=str(run_dir), parallel=False)
+        summary = simulation.start(case, source, scene, run_dir, parallel=False)
+    print(json.dumps({k: summary.get(k) for k in ("status", "final_time", "steps", "wall_time_s", "particles",
+                                                   "particle_steps_per_second", "fluid_excluded")}))
+    if summary["status"] != "completed":
+        raise SystemExit(f"{run_dir}: {summary['status']}: {summary.get('message', '')}")
+    shutil.copy(run_dir / "probes.csv", HERE / f"{tag}_probes.csv")
+    (HERE / f"{tag}_summary.json").write_text(json.dumps(summary, indent=2))
 
 
 if __name__ == "__main__":
