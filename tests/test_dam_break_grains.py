@@ -140,3 +140,23 @@ def test_bad_pack_input_is_one_line():
         simulation.prepare("dam-break-grains", [*COARSE, "pack.center=[0.1, 0.2]"])
     with pytest.raises(InputError, match="pack.shape"):
         loader.load_case("dam-break-grains", ['pack.shape="sphere"'])
+
+
+def test_study_side_by_side_equals_one_after_the_other(tmp_path):
+    """`study --side-by-side` (two worker processes, serial kernels) gives bitwise the same
+    runs as the packs one after the other in this process (threaded kernels), then compares."""
+    from sphidem.run import checkpoint
+    from sphidem.study.dam_break_shapes import run_packs
+
+    sets = [*COARSE, "case.t_end=0.004"]
+    a = run_packs(tmp_path / "one-after-the-other", sets=sets)
+    b = run_packs(tmp_path / "side-by-side", sets=sets, side_by_side=True)
+    for shape in ("cube", "irregular"):
+        assert a[shape]["status"] == b[shape]["status"] == "completed"
+        assert a[shape]["steps"] == b[shape]["steps"] > 0
+        sa, xa = checkpoint.load(tmp_path / "one-after-the-other" / shape)
+        sb, xb = checkpoint.load(tmp_path / "side-by-side" / shape)
+        assert np.array_equal(sa.x, sb.x) and np.array_equal(sa.q, sb.q), shape
+        assert np.array_equal(xa["f_fluid_x"], xb["f_fluid_x"]), shape
+    head = compare(tmp_path / "side-by-side")
+    assert set(head) >= {"cube", "irregular"}

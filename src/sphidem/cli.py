@@ -210,6 +210,8 @@ def study_dam_break_shapes(
     t_end: Optional[float] = typer.Option(None, "--t-end", help="Simulated time, s (default 1.3)."),
     sets: list[str] = typer.Option([], "--set", help="Override key.path=value of both runs (repeatable)."),
     serial: bool = typer.Option(False, "--serial", help="Serial kernels (identical results)."),
+    side_by_side: bool = typer.Option(False, "--side-by-side", help="Both packs at once, one process and "
+                                      "one core each (serial kernels; progress in each run's log.txt)."),
 ):
     """The paper's §4: dam break into a cube pack and an irregular pack of equal mass and volume.
 
@@ -220,7 +222,8 @@ def study_dam_break_shapes(
 
     _setup_logging()
     try:
-        head = study(out, dp=dp, t_end=t_end, sets=sets, parallel=False if serial else None)
+        head = study(out, dp=dp, t_end=t_end, sets=sets, parallel=False if serial else None,
+                     side_by_side=side_by_side)
     except StudyIncomplete as exc:
         print(f"sphidem: {exc}", file=sys.stderr)
         raise typer.Exit(1 if "interrupted" in str(exc) else 3)

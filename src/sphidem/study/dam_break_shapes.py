@@ -37,29 +37,63 @@ class StudyIncomplete(Exception):
     """A run of the study did not complete (interrupted or unstable)."""
 
 
-def run_packs(out: Path, dp=None, t_end=None, sets=(), parallel=None, progress=None) -> dict:
-    """Run (or resume, or keep) one dam-break-grains run per shape; {shape: summary}."""
+def _run_pack(out: Path, shape: str, dp=None, t_end=None, sets=(), parallel=None, progress=None) -> dict:
+    """Keep, resume or start the run of one pack shape in ``out/shape``; its summary."""
     from ..run import simulation
 
+    run_dir = Path(out) / shape
+    summary_path = run_dir / "summary.json"
+    if summary_path.exists() and json.loads(summary_path.read_text()).get("status") == "completed":
+        log.info("%s: completed already, kept", run_dir)
+        return json.loads(summary_path.read_text())
+    if (run_dir / "checkpoint.npz").exists():
+        log.info("%s: resuming", run_dir)
+        return simulation.resume(run_dir, parallel=parallel, progress=progress)
+    case, source, scene, rd = simulation.prepare(CASE, [*sets, f'pack.shape="{shape}"'], t_end=t_end,
+                                                 dp=dp, out=str(run_dir), parallel=parallel)
+    log.info("%s: %s pack, %d fluid particles", rd, shape, scene.fluid.n_fluid)
+    return simulation.start(case, source, scene, rd, parallel=parallel, progress=progress)
+
+
+def _run_pack_serial_process(out, shape, dp, t_end, sets):
+    """Worker of the side-by-side mode (a fresh process: one numba thread, serial kernels)."""
+    logging.basicConfig(level=logging.INFO, format=f"sphidem [{shape}]: %(message)s", force=True)
+    return _run_pack(out, shape, dp, t_end, sets, parallel=False)
+
+
+def run_packs(out: Path, dp=None, t_end=None, sets=(), parallel=None, progress=None, side_by_side=False) -> dict:
+    """Run (or resume, or keep) one dam-break-grains run per shape; {shape: summary}.
+
+    ``side_by_side``: both packs at once, each in its own process on one core with the serial
+    kernels (identical results; on 2 cores this beats two threaded runs one after the other,
+    whose kernels wait on each other). Progress is then in each run's ``log.txt``.
+    """
     out = Path(out)
-    summaries = {}
-    for shape in SHAPES:
-        run_dir = out / shape
-        summary_path = run_dir / "summary.json"
-        if summary_path.exists() and json.loads(summary_path.read_text()).get("status") == "completed":
-            log.info("%s: completed already, kept", run_dir)
-            summaries[shape] = json.loads(summary_path.read_text())
-            continue
-        if (run_dir / "checkpoint.npz").exists():
-            log.info("%s: resuming", run_dir)
-            summaries[shape] = simulation.resume(run_dir, parallel=parallel, progress=progress)
-        else:
-            case, source, scene, rd = simulation.prepare(CASE, [*sets, f'pack.shape="{shape}"'], t_end=t_end,
-                                                         dp=dp, out=str(run_dir), parallel=parallel)
-            log.info("%s: %s pack, %d fluid particles", rd, shape, scene.fluid.n_fluid)
-            summaries[shape] = simulation.start(case, source, scene, rd, parallel=parallel, progress=progress)
-        if summaries[shape]["status"] != "completed":
-            raise StudyIncomplete(f"{run_dir}: {summaries[shape]['status']}: {summaries[shape].get('message', '')}; "
+    if side_by_side:
+        import multiprocessing as mp
+        import os
+        from concurrent.futures import ProcessPoolExecutor
+
+        old = os.environ.get("NUMBA_NUM_THREADS")
+        os.environ["NUMBA_NUM_THREADS"] = "1"  # read by numba when the workers import it
+        try:
+            with ProcessPoolExecutor(max_workers=len(SHAPES), mp_context=mp.get_context("spawn")) as pool:
+                log.info("running both packs side by side; progress in %s/{%s}/log.txt", out, ",".join(SHAPES))
+                jobs = {s: pool.submit(_run_pack_serial_process, out, s, dp, t_end, tuple(sets)) for s in SHAPES}
+                try:
+                    summaries = {s: j.result() for s, j in jobs.items()}
+                except KeyboardInterrupt:  # the workers got the SIGINT too: they checkpoint and return
+                    summaries = {s: j.result() for s, j in jobs.items()}
+        finally:
+            if old is None:
+                os.environ.pop("NUMBA_NUM_THREADS", None)
+            else:
+                os.environ["NUMBA_NUM_THREADS"] = old
+    else:
+        summaries = {s: _run_pack(out, s, dp, t_end, sets, parallel, progress) for s in SHAPES}
+    for shape, summary in summaries.items():
+        if summary["status"] != "completed":
+            raise StudyIncomplete(f"{out / shape}: {summary['status']}: {summary.get('message', '')}; "
                                   "run the same study command again to go on")
     return summaries
 
@@ -169,10 +203,10 @@ def _plots(out, cols, volumes, top_ids):
         plt.close(fig)
 
 
-def study(out: Path, dp=None, t_end=None, sets=(), parallel=None, progress=None) -> dict:
+def study(out: Path, dp=None, t_end=None, sets=(), parallel=None, progress=None, side_by_side=False) -> dict:
     """Both runs, then the comparison."""
     loader.load_case(CASE, list(sets), dp=dp, t_end=t_end)  # bad --set / --dp fail before anything runs
-    run_packs(out, dp, t_end, sets, parallel, progress)
+    run_packs(out, dp, t_end, sets, parallel, progress, side_by_side=side_by_side)
     return compare(out)
 
 
