@@ -159,3 +159,41 @@ def test_coupled_restart_is_bitwise(tmp_path):
     for k in a_state.ARRAYS:
         assert np.array_equal(getattr(a_state, k), getattr(b_state, k)), k
     assert (d1 / "grains.csv").read_text() == (d2 / "grains.csv").read_text()
+
+
+def test_covered_ghosts_of_a_box_on_the_floor(tmp_path):
+    """sph.ghost_in_solid = "particle": the floor particles under a box resting on the floor
+    mirror into the box and the box's bottom particles mirror into the floor; exactly those
+    (and no particle far from the contact) interpolate at their own position."""
+    box = """
+[[grains]]
+shape = "box"
+size = [0.04, 0.04, 0.04]
+density = 2000.0
+node_count = 150
+position = [0.06, 0.06, 0.0202]
+"""
+    case, source, scene, run_dir = prepared(tmp_path, box, name="covered", boundary="mdbc")
+    case.sph.ghost_in_solid = "particle"
+    run = simulation.Run(case, source, scene, run_dir)
+    b, cov = run.fluid.bound, run.coupled.covered
+    dp = 0.01
+    wall = b.body < 0
+    floor1 = wall & (np.abs(b.x[:, 2] + dp / 2) < 1e-9)  # first floor layer, ghost at z = +dp/2
+    under = np.all(np.abs(b.x[:, :2] - 0.06) < 0.02 - 1e-9, axis=1)  # inside the box's footprint
+    assert cov[floor1 & under].all() and (floor1 & under).sum() == 16
+    assert not cov[floor1 & ~np.all(np.abs(b.x[:, :2] - 0.06) < 0.02 + dp, axis=1)].any()
+    grain = b.body == 0
+    bottom = grain & (b.x[:, 2] < 0.0202 - 0.02 + dp)
+    inner = np.all(np.abs(b.x[:, :2] - 0.06) < 0.01, axis=1)
+    assert cov[bottom & inner].all() and (bottom & inner).sum() == 4  # ghosts below the floor
+    assert not cov[grain & ~bottom].any()  # the rest mirror into the water (edges: sideways)
+    assert np.array_equal(b.ghost[cov], b.x[cov])
+    assert not np.array_equal(b.ghost[~cov & grain], b.x[~cov & grain])
+    # the default keeps every ghost where English et al. put it
+    case2, source2, scene2, run_dir2 = prepared(tmp_path, box, name="mirror", boundary="mdbc")
+    run2 = simulation.Run(case2, source2, scene2, run_dir2)
+    assert not run2.coupled.covered.any()
+    for _ in range(5):
+        run.coupled.step()
+    assert np.isfinite(run.fluid.fluid_x).all() and run.coupled.covered.sum() >= 16

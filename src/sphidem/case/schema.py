@@ -189,6 +189,10 @@ class SphSection(Section):
     h_swl: Optional[float] = Field(None, gt=0, description="still-water height for c0, m (default: the fluid's height)")
     resort_every: int = Field(10, ge=1, description="steps between re-sorting particles by cell")
     headroom: float = Field(0.0, ge=0, description="height above the tank kept in the fluid grid, m")
+    ghost_in_solid: Literal["mirror", "particle"] = Field(
+        "mirror", description="mDBC with grains: where a boundary particle whose ghost node lies inside another "
+        "solid (a grain, or the tank walls for a grain's particle) interpolates its density: at the ghost "
+        "(English et al.) or at its own position (see sphidem.coupling.covered_ghosts)")
 
 
 class ProbePoint(Section):

@@ -23,13 +23,18 @@ import numpy as np
 from ..dem.rigid_motion import rotation_matrices
 from ..precision import INDEX, REAL
 from ..sph.boundary import BoundaryParticles
+from .covered_ghosts import covered_ghosts
 from .grain_particles import place, sample_shell
 
 
 class CoupledSystem:
     """A :class:`~sphidem.sph.FluidSystem` and a DEM (solver + state) stepped together."""
 
-    def __init__(self, fluid, dem_solver, dem_state, n_layers: int):
+    def __init__(self, fluid, dem_solver, dem_state, n_layers: int, ghost_in_solid: str = "mirror",
+                 tank_size=None, open_top: bool = True):
+        """``ghost_in_solid``: "mirror" or "particle", where an mDBC particle whose ghost node lies
+        inside another solid interpolates (:mod:`sphidem.coupling.covered_ghosts`);
+        ``tank_size``/``open_top``: the tank, for the grains' ghosts behind its walls."""
         self.fluid = fluid
         self.dem = dem_solver
         self.state = dem_state
@@ -63,6 +68,12 @@ class CoupledSystem:
         self.load_force = np.zeros((model.n_grains, 3), REAL)
         self.load_torque = np.zeros((model.n_grains, 3), REAL)
         self._saved = None
+        self.ghost_in_solid = ghost_in_solid if fluid.params.boundary == "mdbc" else "mirror"
+        self.tank_size, self.open_top = tank_size, open_top
+        walls = np.nonzero(fluid.bound.body < 0)[0]
+        self.wall_index = walls
+        self.wall_ghost = fluid.bound.ghost[walls].copy()
+        self.covered = np.zeros(len(fluid.bound), bool)
         self.place_particles()
         fluid._bound_list = None
         fluid.boundary_update = self._boundary_update
@@ -72,8 +83,15 @@ class CoupledSystem:
         """Boundary particles at the grains' current poses, with the rigid velocity."""
         s = self.state
         b = self.fluid.bound
+        rot = rotation_matrices(s.q)
         place(self.sys_index, self.grain_of, self.body_x, self.body_n, self.body_g, s.x,
-              rotation_matrices(s.q), s.v, s.omega, b.x, b.v, b.normal, b.ghost)
+              rot, s.v, s.omega, b.x, b.v, b.normal, b.ghost)
+        if self.ghost_in_solid == "particle":
+            b.ghost[self.wall_index] = self.wall_ghost
+            model = self.dem.model
+            self.covered = covered_ghosts(b.ghost, b.body, s.x, rot, model.shapes, model.grain_shape,
+                                          model.grain_radius, self.tank_size, self.open_top)
+            b.ghost[self.covered] = b.x[self.covered]
 
     # ------------------------------------------------------------------ fluid → grains
     def fluid_loads(self):

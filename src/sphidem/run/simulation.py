@@ -95,7 +95,9 @@ class Run:
             from ..sph import wall_layers
 
             layers = wall_layers(self.fluid.h, self.fluid.params.dp)
-            self.coupled = CoupledSystem(self.fluid, self.solver, self.state, layers)
+            self.coupled = CoupledSystem(self.fluid, self.solver, self.state, layers,
+                                         ghost_in_solid=case.sph.ghost_in_solid,
+                                         tank_size=case.domain.size, open_top=case.domain.open_top)
         if resuming and self.fluid is not None:
             checkpoint.restore_fluid(self.fluid, extra)
             if self.coupled is not None:
