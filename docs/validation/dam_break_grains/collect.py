@@ -26,6 +26,11 @@ for f in sorted(study.glob("*.png")) + [study / "comparison.csv", study / "compa
     shutil.copy(f, here / f.name)
 for shape in ("cube", "irregular"):
     run = study / shape
+    if not (run / "pack_motion.csv").exists():  # a run that stopped early: its case plots now
+        from sphidem.case import loader
+        from sphidem.study.pack_motion import plot_run
+
+        plot_run(run, loader.load_case(str(run / "case.toml"))[0])
     shutil.copy(run / "final.png", here / f"final_{shape}.png")
     shutil.copy(run / "pack_motion.csv", here / f"pack_motion_{shape}.csv")
     summary = json.loads((run / "summary.json").read_text())

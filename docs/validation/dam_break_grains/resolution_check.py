@@ -25,7 +25,7 @@ rows = []
 for r, d in data.items():
     sel = d["t"] <= t_common + 1e-9
     dp = json.loads((r / "summary.json").read_text())["dp"]
-    label = f"{r.name}, dp = {dp * 1000:g} mm"
+    label = f"{r.name} (dp = {dp * 1000:g} mm)"
     axes[0].plot(d["t"][sel], 1e3 * d["mean_dx"][sel], label=label)
     axes[1].plot(d["t"][sel], d["mean_speed"][sel], label=label)
     axes[2].plot(d["t"][sel], d["fluid_kinetic_energy"][sel], label=label)
