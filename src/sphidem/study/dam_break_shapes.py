@@ -65,7 +65,8 @@ def run_packs(out: Path, dp=None, t_end=None, sets=(), parallel=None, progress=N
     """Run (or resume, or keep) one dam-break-grains run per shape; {shape: summary}.
 
     ``side_by_side``: both packs at once, each in its own process on one core with the serial
-    kernels (identical results; on 2 cores this beats two threaded runs one after the other,
+    kernels (the same results: positions bitwise, orientations to round-off; on 2 cores this
+    beats two threaded runs one after the other,
     whose kernels wait on each other). Progress is then in each run's ``log.txt``.
     """
     out = Path(out)
