@@ -326,7 +326,7 @@ class Run:
 
     def _install_signals(self):
         def handler(signum, frame):
-            self.interrupt = f"received {signal.Signals(signum).name} at step {self.state.step}"
+            self.interrupt = f"received {signal.Signals(signum).name} at step {self.steps}"
 
         old = {}
         for sig in (signal.SIGINT, signal.SIGTERM):
