@@ -6,6 +6,7 @@ import pytest
 from sphidem.sph import hydrostatic_case
 from sphidem.sph.boundary import body_force_torque, solve4, tank_walls, wall_layers
 from sphidem.sph.neighbours import build_cell_list
+from sphidem.sph.rows import position_rows
 import sphidem.sph.boundary as bnd
 
 
@@ -75,8 +76,8 @@ def test_mdbc_still_water_wet_dry_and_fallback():
     fs, fo = build_cell_list(s.fluid_x, g)
     rho = np.zeros(s.n_bound)
     wet = np.full(s.n_bound, -1.0)
-    bnd.mdbc_state_serial(s.bound.x, s.bound.ghost, s.fluid_x, s.fluid_rho, s.fluid_mass,
-                          g.origin, g.inv_cell, g.dims4, fs, fo, s.h, s.a_d, 1000.0, 1e-3,
+    bnd.mdbc_state_serial(s.bound.x, s.bound.ghost, position_rows(s.fluid_x, s.fluid_rho, fo),
+                          s.fluid_mass, g.origin, g.inv_cell, g.dims4, fs, s.h, s.a_d, 1000.0, 1e-3,
                           *s.gravity, s.c0, rho, wet)
     gz = s.bound.ghost[:, 2]
     near = np.linalg.norm(s.bound.ghost - np.clip(s.bound.ghost, 0.0, [0.1, 0.05, 0.1]),

@@ -228,8 +228,8 @@ class Run:
                          f"{self.fluid.params.boundary}")
         log.info("%s: %s; to t = %g s", self.case.case.name, "; ".join(parts), t_end)
         start = time.perf_counter()
-        self._t_start = self.t  # the ETA counts from here (a resumed run starts late)
         last_ckpt = last_log = start
+        log_steps, log_t = 0, self.t  # the logged rate and ETA use the last interval (no JIT start-up)
         status, message = "completed", ""
         handlers = self._install_signals()
         steps_here = 0
@@ -255,8 +255,9 @@ class Run:
                 if progress is not None:
                     progress(self.t, t_end, steps_here / max(now - start, 1e-9) * work)
                 if now - last_log >= self.case.output.log_every:
-                    rate = steps_here / (now - start)
-                    eta = (t_end - self.t) / max(self.t - self._t_start, 1e-30) * (now - start)
+                    rate = (steps_here - log_steps) / (now - last_log)
+                    eta = (t_end - self.t) / max(self.t - log_t, 1e-30) * (now - last_log)
+                    log_steps, log_t = steps_here, self.t
                     log.info("t = %.5g / %g s, step %d, %.3g %s/s, ETA %.0f s", self.t, t_end, self.steps,
                              rate * work, self._unit(), eta)
                     last_log = now

@@ -59,7 +59,8 @@ from numba import prange
 
 from ..precision import INDEX, JIT, JIT_PARALLEL, REAL
 from .interaction import artificial_viscosity
-from .neighbours import REACH
+from .neighbours import REACH, block_empty, row_window
+from .rows import position_rows
 from .kernel import wendland_f, wendland_w
 
 FIXED_WALL = -1
@@ -180,7 +181,7 @@ def solve4(a00, a01, a02, a03, a10, a11, a12, a13, a20, a21, a22, a23, a30, a31,
 
 
 @numba.njit(**JIT)
-def _mdbc_body(b, bx, bghost, fx, frho, fmass, origin, inv_cell, dims, f_start, f_order,
+def _mdbc_body(b, bx, bghost, frow, fmass, origin, inv_cell, dims, f_start,
                h, a_d, rho0, det_limit, gx, gy, gz, c0, brho, bwet):
     gpx = bghost[b, 0]
     gpy = bghost[b, 1]
@@ -194,21 +195,25 @@ def _mdbc_body(b, bx, bghost, fx, frho, fmass, origin, inv_cell, dims, f_start, 
     cx = min(max(int((gpx - origin[0]) * inv_cell), 0), dims[0] - 1)
     cy = min(max(int((gpy - origin[1]) * inv_cell), 0), dims[1] - 1)
     cz = min(max(int((gpz - origin[2]) * inv_cell), 0), dims[2] - 1)
-    x0 = max(cx - REACH, 0)
-    x1 = min(cx + REACH, dims[0] - 1)
+    if block_empty(cx, cy, cz, dims, f_start):
+        brho[b] = rho0
+        bwet[b] = 0.0
+        return
     for zz in range(max(cz - REACH, 0), min(cz + REACH, dims[2] - 1) + 1):
         for yy in range(max(cy - REACH, 0), min(cy + REACH, dims[1] - 1) + 1):
             base = dims[0] * (yy + dims[1] * zz)
-            for k in range(f_start[base + x0], f_start[base + x1 + 1]):
-                j = f_order[k]
-                dx = fx[j, 0] - gpx
-                dy = fx[j, 1] - gpy
-                dz = fx[j, 2] - gpz
+            if f_start[base + min(cx + REACH, dims[0] - 1) + 1] == f_start[base + max(cx - REACH, 0)]:
+                continue  # no fluid in the row (most wall particles): skip the window
+            x0, x1 = row_window(gpx, gpy, gpz, cx, yy, zz, origin, inv_cell, dims, r2max)
+            for j in range(f_start[base + x0], f_start[base + x1 + 1]):
+                dx = frow[j, 0] - gpx
+                dy = frow[j, 1] - gpy
+                dz = frow[j, 2] - gpz
                 r2 = dx * dx + dy * dy + dz * dz
                 if r2 >= r2max:
                     continue
                 r = math.sqrt(r2)
-                rhoj = frho[j]
+                rhoj = frow[j, 6]
                 vol = fmass / rhoj
                 w = wendland_w(r, h, a_d) * vol
                 # ∇_g W = F (r_g − r_j) = −F d
@@ -263,26 +268,25 @@ def _mdbc_body(b, bx, bghost, fx, frho, fmass, origin, inv_cell, dims, f_start, 
 
 
 @numba.njit(**JIT_PARALLEL)
-def mdbc_state_parallel(bx, bghost, fx, frho, fmass, origin, inv_cell, dims, f_start,
-                        f_order, h, a_d, rho0, det_limit, gx, gy, gz, c0, brho,
-                        bwet):
+def mdbc_state_parallel(bx, bghost, frow, fmass, origin, inv_cell, dims, f_start,
+                        h, a_d, rho0, det_limit, gx, gy, gz, c0, brho, bwet):
     """mDBC density ``brho`` and wet flag ``bwet`` (1 wet, 0 dry) of every boundary particle.
 
     Gravity (gx, gy, gz) and c0 carry a Shepard value from the centroid of its neighbours
-    hydrostatically (fallback, and the wet test at the ghost node). prange gather.
+    hydrostatically (fallback, and the wet test at the ghost node). ``frow``: the fluid rows
+    in cell order (:mod:`sphidem.sph.rows`; position and density are read). prange gather.
     """
     for b in prange(bx.shape[0]):
-        _mdbc_body(b, bx, bghost, fx, frho, fmass, origin, inv_cell, dims, f_start, f_order,
+        _mdbc_body(b, bx, bghost, frow, fmass, origin, inv_cell, dims, f_start,
                    h, a_d, rho0, det_limit, gx, gy, gz, c0, brho, bwet)
 
 
 @numba.njit(**JIT)
-def mdbc_state_serial(bx, bghost, fx, frho, fmass, origin, inv_cell, dims, f_start,
-                      f_order, h, a_d, rho0, det_limit, gx, gy, gz, c0, brho,
-                      bwet):
+def mdbc_state_serial(bx, bghost, frow, fmass, origin, inv_cell, dims, f_start,
+                      h, a_d, rho0, det_limit, gx, gy, gz, c0, brho, bwet):
     """Serial twin of :func:`mdbc_state_parallel`."""
     for b in range(bx.shape[0]):
-        _mdbc_body(b, bx, bghost, fx, frho, fmass, origin, inv_cell, dims, f_start, f_order,
+        _mdbc_body(b, bx, bghost, frow, fmass, origin, inv_cell, dims, f_start,
                    h, a_d, rho0, det_limit, gx, gy, gz, c0, brho, bwet)
 
 
@@ -290,17 +294,17 @@ def mdbc_density_parallel(bx, bghost, fx, frho, fmass, origin, inv_cell, dims, f
                           f_order, h, a_d, rho0, det_limit, brho):
     """mDBC density of every boundary particle from its ghost node, without gravity (the
     Shepard fallback is then the plain Shepard value); see :func:`mdbc_state_parallel`."""
-    mdbc_state_parallel(bx, bghost, fx, frho, fmass, origin, inv_cell, dims, f_start, f_order,
-                        h, a_d, rho0, det_limit, 0.0, 0.0, 0.0, 1.0, brho,
-                        np.empty(bx.shape[0], REAL))
+    mdbc_state_parallel(bx, bghost, position_rows(fx, frho, f_order), fmass, origin, inv_cell, dims,
+                    f_start, h, a_d, rho0, det_limit, 0.0, 0.0, 0.0, 1.0, brho,
+                    np.empty(bx.shape[0], REAL))
 
 
 def mdbc_density_serial(bx, bghost, fx, frho, fmass, origin, inv_cell, dims, f_start,
                         f_order, h, a_d, rho0, det_limit, brho):
     """Serial twin of :func:`mdbc_density_parallel`."""
-    mdbc_state_serial(bx, bghost, fx, frho, fmass, origin, inv_cell, dims, f_start, f_order,
-                      h, a_d, rho0, det_limit, 0.0, 0.0, 0.0, 1.0, brho,
-                      np.empty(bx.shape[0], REAL))
+    mdbc_state_serial(bx, bghost, position_rows(fx, frho, f_order), fmass, origin, inv_cell, dims,
+                   f_start, h, a_d, rho0, det_limit, 0.0, 0.0, 0.0, 1.0, brho,
+                   np.empty(bx.shape[0], REAL))
 
 
 # --------------------------------------------------------------------------------------------
@@ -308,8 +312,8 @@ def mdbc_density_serial(bx, bghost, fx, frho, fmass, origin, inv_cell, dims, f_s
 
 
 @numba.njit(**JIT)
-def _boundary_body(b, bx, bv, brho, bp, bwet, p_wet, fx, fv, frho, fp, fmass,
-                   origin, inv_cell, dims, f_start, f_order, h, a_d, eta2, alpha, c0, nu,
+def _boundary_body(b, bx, bv, brho, bp, bwet, p_wet, frow, fmass,
+                   origin, inv_cell, dims, f_start, h, a_d, eta2, alpha, c0, nu,
                    bacc, bdrho):
     xb = bx[b, 0]
     yb = bx[b, 1]
@@ -328,27 +332,33 @@ def _boundary_body(b, bx, bv, brho, bp, bwet, p_wet, fx, fv, frho, fp, fmass,
     cx = min(max(int((xb - origin[0]) * inv_cell), 0), dims[0] - 1)
     cy = min(max(int((yb - origin[1]) * inv_cell), 0), dims[1] - 1)
     cz = min(max(int((zb - origin[2]) * inv_cell), 0), dims[2] - 1)
-    x0 = max(cx - REACH, 0)
-    x1 = min(cx + REACH, dims[0] - 1)
+    if block_empty(cx, cy, cz, dims, f_start):
+        bacc[b, 0] = 0.0
+        bacc[b, 1] = 0.0
+        bacc[b, 2] = 0.0
+        bdrho[b] = 0.0
+        return
     for zz in range(max(cz - REACH, 0), min(cz + REACH, dims[2] - 1) + 1):
         for yy in range(max(cy - REACH, 0), min(cy + REACH, dims[1] - 1) + 1):
             base = dims[0] * (yy + dims[1] * zz)
-            for k in range(f_start[base + x0], f_start[base + x1 + 1]):
-                j = f_order[k]
-                dx = xb - fx[j, 0]
-                dy = yb - fx[j, 1]
-                dz = zb - fx[j, 2]
+            if f_start[base + min(cx + REACH, dims[0] - 1) + 1] == f_start[base + max(cx - REACH, 0)]:
+                continue  # no fluid in the row (most wall particles): skip the window
+            x0, x1 = row_window(xb, yb, zb, cx, yy, zz, origin, inv_cell, dims, r2max)
+            for j in range(f_start[base + x0], f_start[base + x1 + 1]):
+                dx = xb - frow[j, 0]
+                dy = yb - frow[j, 1]
+                dz = zb - frow[j, 2]
                 r2 = dx * dx + dy * dy + dz * dz
                 if r2 >= r2max:
                     continue
                 fr = wendland_f(math.sqrt(r2), h, a_d)
-                rhoj = frho[j]
-                dvx = vxb - fv[j, 0]
-                dvy = vyb - fv[j, 1]
-                dvz = vzb - fv[j, 2]
+                rhoj = frow[j, 6]
+                dvx = vxb - frow[j, 3]
+                dvy = vyb - frow[j, 4]
+                dvz = vzb - frow[j, 5]
                 dot = dvx * dx + dvy * dy + dvz * dz
                 dot_rr2 = dot / (r2 + eta2)
-                pj = fp[j]
+                pj = frow[j, 7]
                 wet_pair = 1.0 if pj > p_wet else wet
                 s = -fmass * (wet_pair * (prb + pj) / (rhob * rhoj)
                               + artificial_viscosity(dot_rr2, h, alpha, c0, 0.5 * (rhob + rhoj))) * fr
@@ -368,24 +378,24 @@ def _boundary_body(b, bx, bv, brho, bp, bwet, p_wet, fx, fv, frho, fp, fmass,
 
 
 @numba.njit(**JIT_PARALLEL)
-def boundary_pass_parallel(bx, bv, brho, bp, bwet, p_wet, fx, fv, frho, fp, fmass,
-                           origin, inv_cell, dims, f_start, f_order, h, a_d, eta2, alpha, c0, nu,
+def boundary_pass_parallel(bx, bv, brho, bp, bwet, p_wet, frow, fmass,
+                           origin, inv_cell, dims, f_start, h, a_d, eta2, alpha, c0, nu,
                            bacc, bdrho):
     """Acceleration a_b from fluid neighbours and DBC dρ_b/dt of every boundary particle."""
     for b in prange(bx.shape[0]):
-        _boundary_body(b, bx, bv, brho, bp, bwet, p_wet, fx, fv, frho, fp, fmass,
-                       origin, inv_cell, dims, f_start, f_order, h, a_d, eta2, alpha, c0, nu,
+        _boundary_body(b, bx, bv, brho, bp, bwet, p_wet, frow, fmass,
+                       origin, inv_cell, dims, f_start, h, a_d, eta2, alpha, c0, nu,
                        bacc, bdrho)
 
 
 @numba.njit(**JIT)
-def boundary_pass_serial(bx, bv, brho, bp, bwet, p_wet, fx, fv, frho, fp, fmass,
-                         origin, inv_cell, dims, f_start, f_order, h, a_d, eta2, alpha, c0, nu,
+def boundary_pass_serial(bx, bv, brho, bp, bwet, p_wet, frow, fmass,
+                         origin, inv_cell, dims, f_start, h, a_d, eta2, alpha, c0, nu,
                          bacc, bdrho):
     """Serial twin of :func:`boundary_pass_parallel`."""
     for b in range(bx.shape[0]):
-        _boundary_body(b, bx, bv, brho, bp, bwet, p_wet, fx, fv, frho, fp, fmass,
-                       origin, inv_cell, dims, f_start, f_order, h, a_d, eta2, alpha, c0, nu,
+        _boundary_body(b, bx, bv, brho, bp, bwet, p_wet, frow, fmass,
+                       origin, inv_cell, dims, f_start, h, a_d, eta2, alpha, c0, nu,
                        bacc, bdrho)
 
 

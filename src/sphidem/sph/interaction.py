@@ -18,7 +18,9 @@ neighbour counts.
 The density diffusion acts between fluid particles only (as DualSPHysics' Fourtakas form:
 boundary densities are not fluid densities). Each particle writes only itself (gather), so the
 parallel and the serial loop call one body and give identical results. The per-pair laws are
-scalar functions (math only) reusable by a CUDA path.
+scalar functions (math only) reusable by a CUDA path. The neighbours are read from rows in
+cell order (:mod:`sphidem.sph.rows`), and each cell row only over the x-cells that can reach
+the kernel sphere (:func:`sphidem.sph.neighbours.row_window`).
 """
 
 import math
@@ -27,7 +29,7 @@ import numba
 from numba import prange
 
 from ..precision import JIT, JIT_PARALLEL
-from .neighbours import REACH
+from .neighbours import REACH, row_window
 from .kernel import wendland_f
 
 
@@ -58,18 +60,19 @@ def hydrostatic_density_difference(dz, rho0, b, g):
 
 
 @numba.njit(**JIT)
-def _fluid_body(i, fx, fv, frho, fp, fmass, bx, bv, brho, bp, bwet, p_wet, bmass,
-                origin, inv_cell, dims, f_start, f_order, b_start, b_order,
+def _fluid_body(k, frow, f_order, fmass, brow, bwet, p_wet, bmass,
+                origin, inv_cell, dims, f_start, b_start,
                 h, a_d, eta2, alpha, c0, nu, delta, rho0, b_tait, gx, gy, gz,
                 acc, drho, visc):
-    xi = fx[i, 0]
-    yi = fx[i, 1]
-    zi = fx[i, 2]
-    vxi = fv[i, 0]
-    vyi = fv[i, 1]
-    vzi = fv[i, 2]
-    rhoi = frho[i]
-    pri = fp[i]
+    xi = frow[k, 0]
+    yi = frow[k, 1]
+    zi = frow[k, 2]
+    vxi = frow[k, 3]
+    vyi = frow[k, 4]
+    vzi = frow[k, 5]
+    rhoi = frow[k, 6]
+    pri = frow[k, 7]
+    inv_i = 1.0 / rhoi
     pressed = pri > p_wet  # every boundary neighbour acts with its pressure (see boundary.py)
     r2max = 4.0 * h * h
     gmag = math.sqrt(gx * gx + gy * gy + gz * gz)
@@ -82,71 +85,73 @@ def _fluid_body(i, fx, fv, frho, fp, fmass, bx, bv, brho, bp, bwet, p_wet, bmass
     cx = min(max(int((xi - origin[0]) * inv_cell), 0), dims[0] - 1)
     cy = min(max(int((yi - origin[1]) * inv_cell), 0), dims[1] - 1)
     cz = min(max(int((zi - origin[2]) * inv_cell), 0), dims[2] - 1)
-    x0 = max(cx - REACH, 0)
-    x1 = min(cx + REACH, dims[0] - 1)
     for zz in range(max(cz - REACH, 0), min(cz + REACH, dims[2] - 1) + 1):
         for yy in range(max(cy - REACH, 0), min(cy + REACH, dims[1] - 1) + 1):
+            x0, x1 = row_window(xi, yi, zi, cx, yy, zz, origin, inv_cell, dims, r2max)
             base = dims[0] * (yy + dims[1] * zz)
-            # fluid neighbours
-            for k in range(f_start[base + x0], f_start[base + x1 + 1]):
-                j = f_order[k]
-                dx = xi - fx[j, 0]
-                dy = yi - fx[j, 1]
-                dz = zi - fx[j, 2]
-                r2 = dx * dx + dy * dy + dz * dz
-                if r2 >= r2max or j == i:
-                    continue
-                fr = wendland_f(math.sqrt(r2), h, a_d)
-                rhoj = frho[j]
-                dvx = vxi - fv[j, 0]
-                dvy = vyi - fv[j, 1]
-                dvz = vzi - fv[j, 2]
-                dot = dvx * dx + dvy * dy + dvz * dz
-                dot_rr2 = dot / (r2 + eta2)
-                vmax = max(vmax, dot_rr2)
-                s = -fmass * ((pri + fp[j]) / (rhoi * rhoj)
-                              + artificial_viscosity(dot_rr2, h, alpha, c0, 0.5 * (rhoi + rhoj))) * fr
-                ax += s * dx
-                ay += s * dy
-                az += s * dz
-                if nu > 0.0:
-                    lam = fmass * 4.0 * nu * fr * r2 / ((rhoi + rhoj) * (r2 + eta2))
-                    ax += lam * dvx
-                    ay += lam * dvy
-                    az += lam * dvz
-                vol = fmass / rhoj
-                cont += vol * dot * fr
-                rh = hydrostatic_density_difference(dz, rho0, b_tait, gmag)
-                diff += ((rhoj - rhoi) - rh) * (-fr * r2) / (r2 + eta2) * vol
-            # boundary neighbours
-            for k in range(b_start[base + x0], b_start[base + x1 + 1]):
-                j = b_order[k]
-                dx = xi - bx[j, 0]
-                dy = yi - bx[j, 1]
-                dz = zi - bx[j, 2]
+            # fluid neighbours (the particle itself adds exactly 0: every term carries r_ab)
+            for j in range(f_start[base + x0], f_start[base + x1 + 1]):
+                dx = xi - frow[j, 0]
+                dy = yi - frow[j, 1]
+                dz = zi - frow[j, 2]
                 r2 = dx * dx + dy * dy + dz * dz
                 if r2 >= r2max:
                     continue
                 fr = wendland_f(math.sqrt(r2), h, a_d)
-                rhoj = brho[j]
-                dvx = vxi - bv[j, 0]
-                dvy = vyi - bv[j, 1]
-                dvz = vzi - bv[j, 2]
+                rhoj = frow[j, 6]
+                inv_j = 1.0 / rhoj
+                dvx = vxi - frow[j, 3]
+                dvy = vyi - frow[j, 4]
+                dvz = vzi - frow[j, 5]
                 dot = dvx * dx + dvy * dy + dvz * dz
-                dot_rr2 = dot / (r2 + eta2)
+                inv_e = 1.0 / (r2 + eta2)
+                dot_rr2 = dot * inv_e
                 vmax = max(vmax, dot_rr2)
-                wet = 1.0 if pressed else bwet[j]
-                s = -bmass * (wet * (pri + bp[j]) / (rhoi * rhoj)
+                s = -fmass * ((pri + frow[j, 7]) * inv_i * inv_j
                               + artificial_viscosity(dot_rr2, h, alpha, c0, 0.5 * (rhoi + rhoj))) * fr
                 ax += s * dx
                 ay += s * dy
                 az += s * dz
                 if nu > 0.0:
-                    lam = bmass * 4.0 * nu * fr * r2 / ((rhoi + rhoj) * (r2 + eta2))
+                    lam = fmass * 4.0 * nu * fr * r2 * inv_e / (rhoi + rhoj)
                     ax += lam * dvx
                     ay += lam * dvy
                     az += lam * dvz
-                cont += bmass / rhoj * dot * fr
+                vol = fmass * inv_j
+                cont += vol * dot * fr
+                rh = hydrostatic_density_difference(dz, rho0, b_tait, gmag)
+                diff += ((rhoj - rhoi) - rh) * (-fr * r2) * inv_e * vol
+            # boundary neighbours
+            for j in range(b_start[base + x0], b_start[base + x1 + 1]):
+                dx = xi - brow[j, 0]
+                dy = yi - brow[j, 1]
+                dz = zi - brow[j, 2]
+                r2 = dx * dx + dy * dy + dz * dz
+                if r2 >= r2max:
+                    continue
+                fr = wendland_f(math.sqrt(r2), h, a_d)
+                rhoj = brow[j, 6]
+                inv_j = 1.0 / rhoj
+                dvx = vxi - brow[j, 3]
+                dvy = vyi - brow[j, 4]
+                dvz = vzi - brow[j, 5]
+                dot = dvx * dx + dvy * dy + dvz * dz
+                inv_e = 1.0 / (r2 + eta2)
+                dot_rr2 = dot * inv_e
+                vmax = max(vmax, dot_rr2)
+                wet = 1.0 if pressed else bwet[j]
+                s = -bmass * (wet * (pri + brow[j, 7]) * inv_i * inv_j
+                              + artificial_viscosity(dot_rr2, h, alpha, c0, 0.5 * (rhoi + rhoj))) * fr
+                ax += s * dx
+                ay += s * dy
+                az += s * dz
+                if nu > 0.0:
+                    lam = bmass * 4.0 * nu * fr * r2 * inv_e / (rhoi + rhoj)
+                    ax += lam * dvx
+                    ay += lam * dvy
+                    az += lam * dvz
+                cont += bmass * inv_j * dot * fr
+    i = f_order[k]
     acc[i, 0] = ax + gx
     acc[i, 1] = ay + gy
     acc[i, 2] = az + gz
@@ -155,27 +160,32 @@ def _fluid_body(i, fx, fv, frho, fp, fmass, bx, bv, brho, bp, bwet, p_wet, bmass
 
 
 @numba.njit(**JIT_PARALLEL)
-def fluid_pass_parallel(fx, fv, frho, fp, fmass, bx, bv, brho, bp, bwet, p_wet, bmass,
-                        origin, inv_cell, dims, f_start, f_order, b_start, b_order,
+def fluid_pass_parallel(frow, f_order, fmass, brow, bwet, p_wet, bmass,
+                        origin, inv_cell, dims, f_start, b_start,
                         h, a_d, eta2, alpha, c0, nu, delta, rho0, b_tait, gx, gy, gz,
                         acc, drho, visc):
-    """Momentum + continuity + diffusion for all fluid particles (prange gather)."""
-    for i in prange(fx.shape[0]):
-        _fluid_body(i, fx, fv, frho, fp, fmass, bx, bv, brho, bp, bwet, p_wet, bmass,
-                    origin, inv_cell, dims, f_start, f_order, b_start, b_order,
+    """Momentum + continuity + diffusion for all fluid particles (prange gather).
+
+    ``frow``/``brow``: fluid and boundary rows in cell order (:mod:`sphidem.sph.rows`),
+    ``bwet``: wet flags in the boundary rows' order; the results go to particle
+    ``f_order[k]`` of row k.
+    """
+    for k in prange(frow.shape[0]):
+        _fluid_body(k, frow, f_order, fmass, brow, bwet, p_wet, bmass,
+                    origin, inv_cell, dims, f_start, b_start,
                     h, a_d, eta2, alpha, c0, nu, delta, rho0, b_tait, gx, gy, gz,
                     acc, drho, visc)
 
 
 @numba.njit(**JIT)
-def fluid_pass_serial(fx, fv, frho, fp, fmass, bx, bv, brho, bp, bwet, p_wet, bmass,
-                      origin, inv_cell, dims, f_start, f_order, b_start, b_order,
+def fluid_pass_serial(frow, f_order, fmass, brow, bwet, p_wet, bmass,
+                      origin, inv_cell, dims, f_start, b_start,
                       h, a_d, eta2, alpha, c0, nu, delta, rho0, b_tait, gx, gy, gz,
                       acc, drho, visc):
     """Serial twin of :func:`fluid_pass_parallel` (same body, range loop)."""
-    for i in range(fx.shape[0]):
-        _fluid_body(i, fx, fv, frho, fp, fmass, bx, bv, brho, bp, bwet, p_wet, bmass,
-                    origin, inv_cell, dims, f_start, f_order, b_start, b_order,
+    for k in range(frow.shape[0]):
+        _fluid_body(k, frow, f_order, fmass, brow, bwet, p_wet, bmass,
+                    origin, inv_cell, dims, f_start, b_start,
                     h, a_d, eta2, alpha, c0, nu, delta, rho0, b_tait, gx, gy, gz,
                     acc, drho, visc)
 

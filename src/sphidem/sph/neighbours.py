@@ -14,6 +14,8 @@ cell c are ``order[cell_start[c]:cell_start[c + 1]]``, in increasing index (stab
 
 from dataclasses import dataclass
 
+import math
+
 import numba
 import numpy as np
 
@@ -108,18 +110,62 @@ def build_cell_list(x, grid):
 
 
 @numba.njit(**JIT)
-def row_ranges(px, py, pz, origin, inv_cell, dims, cell_start, out):
-    """Fill ``out`` with the [start, end) ranges of ``order`` around a point.
+def row_window(px, py, pz, cx, yy, zz, origin, inv_cell, dims, r2max):
+    """The x-cells [x0, x1] of cell row (yy, zz) that can hold points within √r2max of p.
 
-    ``dims`` is (nx, ny, nz, reach); ``out`` needs (2 REACH + 1)² rows. Returns the number of
-    ranges (fewer at the grid border).
+    A point of the row lies at least d_y (d_z) from p across y (z), d the distance from p to
+    the row's slab (0 inside; a border row reaches to infinity, since particles outside the
+    grid are clamped into it), so |x − p_x| < w = √(r2max − d_y² − d_z²): only the cells
+    holding (p_x − w, p_x + w) need a visit. ``cx`` is p's cell; x1 < x0 when none does.
+    Trims the 5 × 5 rows of the 5³ block to the kernel sphere: about half the candidates.
+    """
+    cell = 1.0 / inv_cell
+    dz = 0.0
+    if zz > 0 and pz < origin[2] + zz * cell:
+        dz = origin[2] + zz * cell - pz
+    elif zz < dims[2] - 1 and pz > origin[2] + (zz + 1) * cell:
+        dz = pz - origin[2] - (zz + 1) * cell
+    dy = 0.0
+    if yy > 0 and py < origin[1] + yy * cell:
+        dy = origin[1] + yy * cell - py
+    elif yy < dims[1] - 1 and py > origin[1] + (yy + 1) * cell:
+        dy = py - origin[1] - (yy + 1) * cell
+    rest = r2max - dy * dy - dz * dz
+    if rest <= 0.0:
+        return 1, 0
+    w = math.sqrt(rest)
+    x0 = min(max(int((px - w - origin[0]) * inv_cell), cx - REACH, 0), dims[0] - 1)
+    x1 = max(min(int((px + w - origin[0]) * inv_cell), cx + REACH, dims[0] - 1), 0)
+    return x0, x1
+
+
+@numba.njit(**JIT)
+def block_empty(cx, cy, cz, dims, cell_start):
+    """True if no point lies in the (2 REACH + 1)³ block of cells around (cx, cy, cz).
+
+    One test: the cells of the block are a subset of the index span from its first to its last
+    cell, so an empty span means an empty block (a wall particle far from the water).
+    """
+    first = max(cx - REACH, 0) + dims[0] * (max(cy - REACH, 0) + dims[1] * max(cz - REACH, 0))
+    last = (min(cx + REACH, dims[0] - 1)
+            + dims[0] * (min(cy + REACH, dims[1] - 1) + dims[1] * min(cz + REACH, dims[2] - 1)))
+    return cell_start[last + 1] == cell_start[first]
+
+
+@numba.njit(**JIT)
+def row_ranges(px, py, pz, r2max, origin, inv_cell, dims, cell_start, out):
+    """Fill ``out`` with the [start, end) ranges of ``order`` that can hold points within
+    √r2max of p: the rows of the (2 REACH + 1)³ block, each cut by :func:`row_window` (the
+    walk of the SPH passes). ``dims`` is (nx, ny, nz, reach); ``out`` needs (2 REACH + 1)²
+    rows. Returns the number of ranges.
     """
     cx, cy, cz = cell_coords(px, py, pz, origin, inv_cell, dims)
-    x0 = max(cx - REACH, 0)
-    x1 = min(cx + REACH, dims[0] - 1)
     k = 0
     for zz in range(max(cz - REACH, 0), min(cz + REACH, dims[2] - 1) + 1):
         for yy in range(max(cy - REACH, 0), min(cy + REACH, dims[1] - 1) + 1):
+            x0, x1 = row_window(px, py, pz, cx, yy, zz, origin, inv_cell, dims, r2max)
+            if x1 < x0:
+                continue
             base = dims[0] * (yy + dims[1] * zz)
             out[k, 0] = cell_start[base + x0]
             out[k, 1] = cell_start[base + x1 + 1]
@@ -132,7 +178,7 @@ def _count_pairs(q, x, radius, origin, inv_cell, dims, cell_start, order, counts
     r2max = radius * radius
     rng = np.empty(((2 * REACH + 1) ** 2, 2), dtype=np.int64)
     for i in range(q.shape[0]):
-        nr = row_ranges(q[i, 0], q[i, 1], q[i, 2], origin, inv_cell, dims, cell_start, rng)
+        nr = row_ranges(q[i, 0], q[i, 1], q[i, 2], r2max, origin, inv_cell, dims, cell_start, rng)
         c = 0
         for m in range(nr):
             for k in range(rng[m, 0], rng[m, 1]):
@@ -150,7 +196,7 @@ def _list_pairs(q, x, radius, origin, inv_cell, dims, cell_start, order, offsets
     r2max = radius * radius
     rng = np.empty(((2 * REACH + 1) ** 2, 2), dtype=np.int64)
     for i in range(q.shape[0]):
-        nr = row_ranges(q[i, 0], q[i, 1], q[i, 2], origin, inv_cell, dims, cell_start, rng)
+        nr = row_ranges(q[i, 0], q[i, 1], q[i, 2], r2max, origin, inv_cell, dims, cell_start, rng)
         c = offsets[i]
         for m in range(nr):
             for k in range(rng[m, 0], rng[m, 1]):

@@ -22,6 +22,7 @@ from .eos import hydrostatic_density, sound_speed, tait_b
 from .integrator import symplectic_step
 from .kernel import wendland_alpha_d
 from .neighbours import CellGrid, build_cell_list
+from .rows import pack_rows
 
 BOUNDARY_CHOICES = ("dbc", "mdbc")
 
@@ -277,16 +278,18 @@ class FluidSystem:
             self._bound_list = build_cell_list(self.bound.x, g)
         b_start, b_order = self._bound_list
         gx, gy, gz = (float(c) for c in self.gravity)
+        fp = np.empty(n, REAL)
+        self._pressure(frho, p.rho0, self.b_tait, fp)
+        frow = pack_rows(fx, fv, frho, fp, f_order)
         wet = np.ones(m, REAL)
         if p.boundary == "mdbc":
-            self._mdbc(self.bound.x, self.bound.ghost, fx, frho, self.fluid_mass, g.origin,
-                       g.inv_cell, g.dims, f_start, f_order, self.h, self.a_d, p.rho0,
+            self._mdbc(self.bound.x, self.bound.ghost, frow, self.fluid_mass, g.origin,
+                       g.inv_cell, g.dims, f_start, self.h, self.a_d, p.rho0,
                        p.mdbc_det_limit, gx, gy, gz, self.c0, brho, wet)
         self.bound_wet = wet
-        fp = np.empty(n, REAL)
         bp = np.empty(m, REAL)
-        self._pressure(frho, p.rho0, self.b_tait, fp)
         self._pressure(brho, p.rho0, self.b_tait, bp)
+        brow = pack_rows(self.bound.x, self.bound.v, brho, bp, b_order)
         acc = np.empty((n, 3), REAL)
         drho = np.empty(n, REAL)
         visc = np.empty(n, REAL)
@@ -295,14 +298,13 @@ class FluidSystem:
         # +∞ keeps the ghost test alone, −∞ makes every wall particle act (no dry test)
         p_wet = {"pressure": p.rho0 * self.g * 2.0 * self.h, "hydrostatic": math.inf,
                  "none": -math.inf}[p.mdbc_dry]
-        self._fluid_pass(fx, fv, frho, fp, self.fluid_mass, self.bound.x, self.bound.v, brho, bp,
-                         wet, p_wet, self.bound_mass, g.origin, g.inv_cell, g.dims, f_start, f_order,
-                         b_start, b_order, self.h, self.a_d, self.eta2, p.alpha, self.c0, p.nu,
+        self._fluid_pass(frow, f_order, self.fluid_mass, brow, np.ascontiguousarray(wet[b_order]), p_wet,
+                         self.bound_mass, g.origin, g.inv_cell, g.dims, f_start, b_start,
+                         self.h, self.a_d, self.eta2, p.alpha, self.c0, p.nu,
                          p.delta, p.rho0, self.b_tait, gx, gy, gz, acc, drho, visc)
         bdrho = np.empty(m, REAL)
-        self._bpass(self.bound.x, self.bound.v, brho, bp, wet, p_wet, fx, fv, frho, fp,
-                    self.fluid_mass,
-                    g.origin, g.inv_cell, g.dims, f_start, f_order, self.h, self.a_d, self.eta2,
+        self._bpass(self.bound.x, self.bound.v, brho, bp, wet, p_wet, frow, self.fluid_mass,
+                    g.origin, g.inv_cell, g.dims, f_start, self.h, self.a_d, self.eta2,
                     p.alpha, self.c0, p.nu, self.bound_acc, bdrho)
         return acc, drho, bdrho, visc
 
