@@ -13,10 +13,8 @@ import numpy as np
 
 from ..precision import JIT, REAL
 
-X, V, RHO, P = 0, 3, 6, 7
-"""Column of x (3), v (3), ρ and P in a row."""
-
 WIDTH = 8
+"""Columns of a row: x, y, z (0-2), vx, vy, vz (3-5), ρ (6), P (7)."""
 
 
 @numba.njit(**JIT)
