@@ -1,21 +1,23 @@
-"""Sphere water entry at one dp, the three densities against the Aristoff et al. model band.
+"""Sphere water entry: depth of the centre against the Aristoff et al. model band, for any runs.
 
-    .venv/bin/python docs/validation/coupling/sphere_entry_collect.py runs/coupling 0.0025 [SUFFIX]
+    .venv/bin/python docs/validation/coupling/sphere_entry_collect.py NAME RUN [RUN ...] [TABLE.csv ...]
 
-reads ``<runs>/sphere-<ρ>-<dp mm>mm<SUFFIX>/grains.csv`` (made by
-``sphidem run sphere-entry --dp 0.0025 --set grains.0.density=<ρ> --t-end 0.066 --serial
---out runs/coupling/sphere-<ρ>-2.5mm``) and writes ``sphere_entry_<dp>mm.png`` and
-``sphere_entry_<dp>mm.csv`` here: the depth of the centre below the still surface every 5 ms
-after the centre crossed it, with the model's C_d = 0.2-0.5 band and where it lies in the band
-(0 at C_d = 0.5, 1 at C_d = 0.2), until the model's centre nears the floor.
+Each RUN is a run directory of ``sphidem run sphere-entry ...`` (its ``grains.csv`` and
+``case.toml`` give the depth, the density, dp and the tank); a ``.csv`` argument is an earlier
+table of this script, whose depths are drawn as markers (for runs whose directories are gone).
+Writes ``NAME.png`` and ``NAME.csv`` here: the depth of the centre below the still surface every
+5 ms after the centre crossed it, with the model's C_d = 0.2-0.5 band and where it lies in the
+band (0 at C_d = 0.5, 1 at C_d = 0.2), until the model's centre nears the floor.
 
 The band is the model started at the crossing with the experiment's 2.17 m/s. The run's sphere
 reaches the crossing slower: its lower half has met the water by then (the entry slam). The
 plot and the table therefore also give the same model started from the run's own speed at
-the crossing (columns ``own_*``): a comparison of the drag alone, without the slam.
+the crossing (columns ``own_*``): a comparison of the drag alone, without the slam. Curves of
+the same density share a colour; the line style tells the tank width apart.
 """
 import csv
 import sys
+import tomllib
 from pathlib import Path
 
 import matplotlib
@@ -30,6 +32,8 @@ from sphidem.run.case_plots import reference
 HERE = Path(__file__).resolve().parent
 SURFACE, FLOOR_DEPTH = 0.11, 0.0973  # still surface; centre depth at which the sphere nears the floor
 R, RHO_F, G, U0 = 0.0127, 1000.0, 9.81, 2.17
+COLOURS = {860: "tab:green", 1140: "tab:blue", 2300: "tab:red"}
+STYLES = {0.2: "-", 0.1: "-."}
 
 
 def model_a(rho_s, cd, v0, t):
@@ -41,28 +45,47 @@ def model_a(rho_s, cd, v0, t):
     return sol.y[0]
 
 
-def main(runs: Path, dp: float, suffix: str = ""):
+def band(ref, rho):
+    """The reference's depth band (C_d = 0.5 edge, C_d = 0.2 edge) for density ``rho``."""
+    cols = [c for c in ref.dtype.names if c.startswith(f"zA_rho{rho}_")]
+    return np.min([ref[c] for c in cols], axis=0), np.max([ref[c] for c in cols], axis=0)
+
+
+def read_run(run: Path):
+    """(density, dp, tank width, t since the crossing, depth, speed at the crossing) of one run."""
+    case = tomllib.loads((run / "case.toml").read_text())
+    rho = int(round(case["grains"][0]["density"]))
+    g = np.genfromtxt(run / "grains.csv", delimiter=",", names=True)
+    g = g[g["id"] == 0]
+    depth = SURFACE - g["z"]
+    t0 = float(np.interp(0.0, depth, g["t"]))  # the centre crosses the surface
+    v_cross = float(np.interp(t0, g["t"], -g["vz"]))
+    return rho, case["fluid"]["dp"], case["domain"]["size"][0], g["t"] - t0, depth, v_cross
+
+
+def main(name: str, sources: list[Path]):
     ref = reference("sphere_water_entry_theory.csv")
-    tag = f"{dp * 1000:g}mm"
-    fig, ax = plt.subplots(figsize=(7, 4.5))
-    rows = []
-    for rho, colour in ((860, "tab:green"), (1140, "tab:blue"), (2300, "tab:red")):
-        path = runs / f"sphere-{rho}-{tag}{suffix}" / "grains.csv"
-        cols = [c for c in ref.dtype.names if c.startswith(f"zA_rho{rho}_")]
-        lo = np.min([ref[c] for c in cols], axis=0)
-        hi = np.max([ref[c] for c in cols], axis=0)
-        ax.fill_between(ref["t_s"], lo, hi, color=colour, alpha=0.18, lw=0)
-        if not path.exists():
+    fig, ax = plt.subplots(figsize=(7.5, 5))
+    rows, dps, drawn = [], set(), set()
+    t_own = ref["t_s"][ref["t_s"] > 0]
+    for src in sources:
+        if src.suffix == ".csv":
+            tab = np.genfromtxt(src, delimiter=",", names=True)
+            for rho in sorted({int(r) for r in np.atleast_1d(tab["density"])}):
+                sel = tab[tab["density"] == rho]
+                tank = f"{sel['tank_m'][0]:g}" if "tank_m" in tab.dtype.names else "0.2"  # older tables: 0.2 m
+                ax.plot(sel["t_s"], sel["depth_m"], "o", ms=3.5, mfc="none", color=COLOURS[rho],
+                        label=f"ρs = {rho} kg/m³, earlier run ({src.name}, {tank} m tank)")
+                drawn.add(rho)
             continue
-        g = np.genfromtxt(path, delimiter=",", names=True)
-        g = g[g["id"] == 0]
-        depth = SURFACE - g["z"]
-        t0 = float(np.interp(0.0, depth, g["t"]))  # the centre crosses the surface
-        t = g["t"] - t0
-        v_cross = float(np.interp(t0, g["t"], -g["vz"]))
-        ax.plot(t, depth, color=colour, label=f"sphidem ρs = {rho} kg/m³, {v_cross:.2f} m/s at the crossing "
-                f"({v_cross / U0 - 1:+.0%}) (band: Aristoff model, C_d 0.2-0.5)")
-        t_own = ref["t_s"][ref["t_s"] > 0]
+        rho, dp, tank, t, depth, v_cross = read_run(src)
+        dps.add(dp)
+        drawn.add(rho)
+        colour = COLOURS[rho]
+        ax.plot(t, depth, color=colour, ls=STYLES.get(round(tank, 3), ":"),
+                label=f"ρs = {rho} kg/m³, dp {dp * 1000:g} mm, {tank:g} m tank: {v_cross:.2f} m/s at the "
+                f"crossing ({v_cross / U0 - 1:+.0%})")
+        lo, hi = band(ref, rho)
         own_lo, own_hi = model_a(rho, 0.5, v_cross, t_own), model_a(rho, 0.2, v_cross, t_own)
         ax.plot(t_own, own_lo, color=colour, lw=0.7, ls="--")
         ax.plot(t_own, own_hi, color=colour, lw=0.7, ls="--")
@@ -72,24 +95,30 @@ def main(runs: Path, dp: float, suffix: str = ""):
                 break
             d = float(np.interp(tq, t, depth))
             o_lo, o_hi = np.interp(tq, t_own, own_lo), np.interp(tq, t_own, own_hi)
-            rows.append({"density": rho, "t_s": round(float(tq), 4), "depth_m": round(d, 5),
-                         "band_cd0.5_m": round(float(b_lo), 5), "band_cd0.2_m": round(float(b_hi), 5),
+            rows.append({"run": src.name, "density": rho, "dp_m": dp, "tank_m": tank, "t_s": round(float(tq), 4),
+                         "depth_m": round(d, 5), "band_cd0.5_m": round(float(b_lo), 5),
+                         "band_cd0.2_m": round(float(b_hi), 5),
                          "position_in_band": round(float((d - b_lo) / (b_hi - b_lo)), 2),
                          "speed_at_crossing_m_s": round(v_cross, 3),
                          "own_cd0.5_m": round(float(o_lo), 5), "own_cd0.2_m": round(float(o_hi), 5),
                          "position_in_own_band": round(float((d - o_lo) / (o_hi - o_lo)), 2)})
+    for rho in sorted(drawn):
+        lo, hi = band(ref, rho)
+        ax.fill_between(ref["t_s"], lo, hi, color=COLOURS[rho], alpha=0.18, lw=0)
     ax.axhline(FLOOR_DEPTH, color="k", lw=0.6, ls=":", label="centre near the floor")
-    ax.plot([], [], color="k", lw=0.7, ls="--", label="model, C_d 0.5 and 0.2, from the run's speed at the crossing")
+    ax.fill_between([], [], [], color="0.7", label="Aristoff et al. model A, C_d 0.2-0.5, from 2.17 m/s")
+    ax.plot([], [], color="k", lw=0.7, ls="--", label="model A, C_d 0.5 and 0.2, from the run's speed at the crossing")
     ax.set_xlim(0, 0.07)
     ax.set_ylim(0, 0.11)
     ax.invert_yaxis()
     ax.set_xlabel("t since the centre crossed the surface (s)")
     ax.set_ylabel("depth of the centre (m)")
-    ax.set_title(f"sphere entry, R = 12.7 mm at 2.17 m/s, dp = {tag} (R/dp = {0.0127 / dp:.1f}), mDBC", fontsize=9)
-    ax.legend(fontsize=7, loc="lower left")
+    res = ", ".join(f"dp = {dp * 1000:g} mm (R/dp = {R / dp:.1f})" for dp in sorted(dps))
+    ax.set_title(f"sphere entry, R = 12.7 mm at 2.17 m/s, {res}, mDBC", fontsize=9)
+    ax.legend(fontsize=6.5, loc="lower left")
     fig.tight_layout()
-    fig.savefig(HERE / f"sphere_entry_{tag}.png", dpi=130)
-    write_table(HERE / f"sphere_entry_{tag}.csv", rows)
+    fig.savefig(HERE / f"{name}.png", dpi=130)
+    write_table(HERE / f"{name}.csv", rows)
 
 
 def write_table(path, rows):
@@ -103,5 +132,6 @@ def write_table(path, rows):
 
 
 if __name__ == "__main__":
-    main(Path(sys.argv[1] if len(sys.argv) > 1 else "runs/coupling"), float(sys.argv[2] if len(sys.argv) > 2 else 0.0025),
-         sys.argv[3] if len(sys.argv) > 3 else "")
+    if len(sys.argv) < 3:
+        sys.exit(__doc__)
+    main(sys.argv[1], [Path(a) for a in sys.argv[2:]])
