@@ -3,7 +3,8 @@
 import numpy as np
 import pytest
 
-from sphidem.run.case_plots import extrema_times, free_surface_around_box, heave_added_mass, heave_period, oscillation_centre
+from sphidem.run.case_plots import (displacement_rms, extrema_times, free_surface_around_box, heave_added_mass, heave_period,
+                                    oscillation_centre)
 
 
 def test_heave_period_of_a_damped_oscillation():
@@ -50,3 +51,19 @@ def test_oscillation_centre_of_a_damped_heave():
     z = 0.0778 - 0.008 * np.exp(-t / 0.6) * np.cos(2 * np.pi * t / 0.4)
     assert abs(oscillation_centre(t, z) - 0.0778) < 0.02 * 0.008
     assert abs(z[t >= 0.5].mean() - 0.0778) > 0.04 * 0.008
+
+
+def test_displacement_rms_of_a_known_error():
+    """A run offset from the experiment by 2 mm everywhere has an RMS error of 2 mm; the run is
+    interpolated to the experiment's times, and only those in [0, t_end] count (travel there)."""
+    ref_t = np.array([-0.01, 0.0, 0.1, 0.2, 0.3, 0.4])
+    ref_d = np.array([0.0, 0.0, -0.02, -0.05, -0.08, -0.11])
+    t = np.linspace(0.0, 0.4, 401)
+    run = np.interp(t, ref_t, ref_d) - 0.002
+    rms, travel = displacement_rms(t, run, ref_t, ref_d, 0.3)
+    assert rms == pytest.approx(0.002, rel=1e-9)
+    assert travel == pytest.approx(0.08)
+    # an error growing linearly, e = 0.01·t: RMS over t = 0, 0.1, 0.2 is 0.01·sqrt(0.05/3)
+    rms, travel = displacement_rms(t, np.interp(t, ref_t, ref_d) + 0.01 * t, ref_t, ref_d, 0.2)
+    assert rms == pytest.approx(0.01 * np.sqrt(0.05 / 3), rel=1e-9)
+    assert travel == pytest.approx(0.05)

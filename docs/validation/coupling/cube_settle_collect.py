@@ -23,7 +23,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from sphere_entry_collect import write_table  # this folder is on sys.path when run as a script
-from sphidem.run.case_plots import reference
+from sphidem.run.case_plots import displacement_rms, reference
 
 HERE = Path(__file__).resolve().parent
 
@@ -40,9 +40,8 @@ def displacement(src: Path):
 
 def rms_fraction(t, disp, ref_t, ref_disp, t_end):
     """RMS of (run − experiment) at the experiment's times in [0, t_end], over the travel there."""
-    sel = (ref_t >= 0.0) & (ref_t <= t_end)
-    err = np.interp(ref_t[sel], t, disp) - ref_disp[sel]
-    return float(np.sqrt(np.mean(err ** 2)) / np.abs(ref_disp[sel]).max())
+    rms, travel = displacement_rms(t, disp, ref_t, ref_disp, t_end)
+    return rms / travel
 
 
 def main(name: str, sources: list[Path]):

@@ -174,13 +174,19 @@ def cube_settle(run_dir: Path, case, fluid=None) -> dict:
     ax.set_xlabel("t (s)")
     ax.set_ylabel("vertical displacement (m)")
     _save(fig, ax, run_dir, "cube_settle_displacement.png")
-    sel = (ref["t_s"] >= 0) & (ref["t_s"] <= g["t"].max())
-    if sel.sum() < 2:
+    if ((ref["t_s"] >= 0) & (ref["t_s"] <= g["t"].max())).sum() < 2:
         return {}
-    model = np.interp(ref["t_s"][sel], g["t"], disp)
-    travel = abs(ref_disp[sel]).max()
-    rms = float(np.sqrt(np.mean((model - ref_disp[sel]) ** 2)))
+    rms, travel = displacement_rms(g["t"], disp, ref["t_s"], ref_disp, g["t"].max())
     return {"rms_error_m": rms, "rms_fraction_of_travel": rms / travel}
+
+
+def displacement_rms(t, disp, ref_t, ref_disp, t_end) -> tuple[float, float]:
+    """(RMS of run − experiment at the experiment's times in [0, t_end], the travel there):
+    e = sqrt(mean((d(t_k) − d_ref(t_k))²)), travel = max |d_ref(t_k)|; the run is interpolated
+    linearly to the experiment's times."""
+    sel = (ref_t >= 0.0) & (ref_t <= t_end)
+    err = np.interp(ref_t[sel], t, disp) - ref_disp[sel]
+    return float(np.sqrt(np.mean(err ** 2))), float(np.abs(ref_disp[sel]).max())
 
 
 def hydrostatic(run_dir: Path, case, fluid=None) -> dict:
