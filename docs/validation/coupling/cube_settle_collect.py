@@ -56,7 +56,8 @@ def main(name: str, sources: list[Path]):
     ax.plot(ref_t, ref_disp, "ko", mfc="none", ms=4, label="Wu et al. 2014, experiment (digitised)")
     rows = []
     for src, (label, t, disp) in zip(sources, curves):
-        ax.plot(t, disp, label=f"{label} (to t = {t.max():.3g} s)")
+        kind = "table of an earlier run" if src.suffix == ".csv" else "run directory"
+        ax.plot(t, disp, label=f"{label}, {kind} (to t = {t.max():.3g} s)")
         row = {"source": label, "t_reached_s": round(float(t.max()), 4), "common_window_s": round(common, 4),
                "rms_fraction_common": round(rms_fraction(t, disp, ref_t, ref_disp, common), 4),
                "rms_fraction_all": (round(rms_fraction(t, disp, ref_t, ref_disp, t_ref_end), 4)

@@ -4,7 +4,8 @@
 
 Each RUN is a run directory of ``sphidem run sphere-entry ...`` (its ``grains.csv`` and
 ``case.toml`` give the depth, the density, dp and the tank); a ``.csv`` argument is an earlier
-table of this script, whose depths are drawn as markers (for runs whose directories are gone).
+table of this script, whose depths are drawn as markers (for runs whose directories are gone);
+its rows for densities that no RUN argument has are copied into the new table.
 Writes ``NAME.png`` and ``NAME.csv`` here: the depth of the centre below the still surface every
 5 ms after the centre crossed it, with the model's C_d = 0.2-0.5 band and where it lies in the
 band (0 at C_d = 0.5, 1 at C_d = 0.2), until the run's centre nears the floor. The table gives
@@ -34,6 +35,8 @@ from sphidem.run.case_plots import reference
 HERE = Path(__file__).resolve().parent
 SURFACE, FLOOR_DEPTH = 0.11, 0.0973  # still surface; centre depth at which the sphere nears the floor
 R, RHO_F, G, U0 = 0.0127, 1000.0, 9.81, 2.17
+TABLE_COLUMNS = ["run", "density", "dp_m", "tank_m", "t_s", "depth_m", "band_cd0.5_m", "band_cd0.2_m",
+                 "position_in_band", "speed_at_crossing_m_s", "own_cd0.5_m", "own_cd0.2_m", "position_in_own_band"]
 COLOURS = {860: "tab:green", 1140: "tab:blue", 2300: "tab:red"}
 STYLES = {0.2: "-", 0.1: "-."}
 
@@ -78,9 +81,14 @@ def main(name: str, sources: list[Path]):
     runs = {src: read_run(src) for src in sources if src.suffix != ".csv"}
     t_max = max([ref["t_s"].max()] + [float(r[3].max()) for r in runs.values()])
     t_own = np.arange(1, int(round(t_max / 5e-4)) + 1) * 5e-4
+    run_rhos = {r[0] for r in runs.values()}
     for src in sources:
         if src.suffix == ".csv":
             tab = np.genfromtxt(src, delimiter=",", names=True)
+            with open(src, newline="") as fh:
+                carried = [r for r in csv.DictReader(fh) if int(r["density"]) not in run_rhos]
+            if carried and set(carried[0]) == set(TABLE_COLUMNS):
+                rows.extend({k: r[k] for k in TABLE_COLUMNS} for r in carried)
             for rho in sorted({int(r) for r in np.atleast_1d(tab["density"])}):
                 sel = tab[tab["density"] == rho]
                 tank = f"{sel['tank_m'][0]:g}" if "tank_m" in tab.dtype.names else "0.2"  # older tables: 0.2 m
@@ -121,7 +129,7 @@ def main(name: str, sources: list[Path]):
     ax.axhline(FLOOR_DEPTH, color="k", lw=0.6, ls=":", label="centre near the floor")
     ax.fill_between([], [], [], color="0.7", label="Aristoff et al. model A, C_d 0.2-0.5, from 2.17 m/s")
     ax.plot([], [], color="k", lw=0.7, ls="--", label="model A, C_d 0.5 and 0.2, from the run's speed at the crossing")
-    ax.set_xlim(0, max([0.07] + [r["t_s"] + 0.005 for r in rows]))
+    ax.set_xlim(0, max([0.07] + [float(r["t_s"]) + 0.005 for r in rows]))
     ax.set_ylim(0, 0.11)
     ax.invert_yaxis()
     ax.set_xlabel("t since the centre crossed the surface (s)")
