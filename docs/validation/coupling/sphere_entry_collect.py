@@ -84,16 +84,15 @@ def main(name: str, sources: list[Path]):
     run_rhos = {r[0] for r in runs.values()}
     for src in sources:
         if src.suffix == ".csv":
-            tab = np.genfromtxt(src, delimiter=",", names=True)
             with open(src, newline="") as fh:
-                carried = [r for r in csv.DictReader(fh) if int(r["density"]) not in run_rhos]
-            if carried and set(carried[0]) == set(TABLE_COLUMNS):
-                rows.extend({k: r[k] for k in TABLE_COLUMNS} for r in carried)
-            for rho in sorted({int(r) for r in np.atleast_1d(tab["density"])}):
-                sel = tab[tab["density"] == rho]
-                tank = f"{sel['tank_m'][0]:g}" if "tank_m" in tab.dtype.names else "0.2"  # older tables: 0.2 m
-                ax.plot(sel["t_s"], sel["depth_m"], "o", ms=3.5, mfc="none", color=COLOURS[rho],
-                        label=f"ρs = {rho} kg/m³, earlier run ({src.name}, {tank} m tank)")
+                table = list(csv.DictReader(fh))
+            if table and set(table[0]) == set(TABLE_COLUMNS):  # older tables (no own_* columns) are only drawn
+                rows.extend(r for r in table if int(r["density"]) not in run_rhos)
+            for rho in sorted({int(r["density"]) for r in table}):
+                sel = [r for r in table if int(r["density"]) == rho]
+                tank = f"{float(sel[0]['tank_m']):g}" if "tank_m" in sel[0] else "0.2"  # older tables: 0.2 m
+                ax.plot([float(r["t_s"]) for r in sel], [float(r["depth_m"]) for r in sel], "o", ms=3.5, mfc="none",
+                        color=COLOURS[rho], label=f"ρs = {rho} kg/m³, earlier run ({src.name}, {tank} m tank)")
                 drawn.add(rho)
             continue
         rho, dp, tank, t, depth, v_cross = runs[src]
