@@ -93,7 +93,14 @@ def main(name: str, sources: list[Path]):
                 tank = f"{float(sel[0]['tank_m']):g}" if "tank_m" in sel[0] else "0.2"  # older tables: 0.2 m
                 ax.plot([float(r["t_s"]) for r in sel], [float(r["depth_m"]) for r in sel], "o", ms=3.5, mfc="none",
                         color=COLOURS[rho], label=f"ρs = {rho} kg/m³, earlier run ({src.name}, {tank} m tank)")
+                if "own_cd0.5_m" in sel[0]:  # the model from that run's own crossing speed, as for a run
+                    ts = [0.0] + [float(r["t_s"]) for r in sel]
+                    for col in ("own_cd0.5_m", "own_cd0.2_m"):
+                        own = [0.0] + [min(float(r[col]), FLOOR_DEPTH) for r in sel]
+                        ax.plot(ts, own, color=COLOURS[rho], lw=0.7, ls="--")
                 drawn.add(rho)
+                if "dp_m" in sel[0]:
+                    dps.add(float(sel[0]["dp_m"]))
             continue
         rho, dp, tank, t, depth, v_cross = runs[src]
         dps.add(dp)
