@@ -25,6 +25,7 @@ from pathlib import Path
 
 import numpy as np
 
+from sphidem.run.case_plots import crossing_time
 from sphidem.sph.vtk_output import read_pvd, read_vtp
 
 
@@ -52,11 +53,10 @@ def main(run_dir, out=None):
     case = tomllib.loads((run_dir / "case.toml").read_text())
     dp = float(case["fluid"]["dp"])
     surface = max(float(b["max"][2]) for b in case["fluid"]["blocks"])
-    grain = case["grains"][0]
-    radius = float(grain.get("radius", 0.5 * float(grain.get("diameter", 0.0))))
+    radius = float(case["grains"][0]["radius"])
     g = np.genfromtxt(run_dir / "grains.csv", delimiter=",", names=True)
     depth = surface - g["z"]
-    t0 = np.interp(0.0, depth, g["t"]) if depth[0] <= 0 <= depth.max() else g["t"][0]
+    t0 = crossing_time(g["t"], depth)
     rows = []
     for t, path in read_pvd(run_dir / "fluid.pvd"):
         centre = [np.interp(t, g["t"], g[k]) for k in ("x", "y", "z")]

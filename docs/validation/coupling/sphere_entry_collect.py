@@ -30,7 +30,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 from scipy.integrate import solve_ivp
 
-from sphidem.run.case_plots import reference
+from sphidem.run.case_plots import crossing_time, reference
 
 HERE = Path(__file__).resolve().parent
 SURFACE, FLOOR_DEPTH = 0.11, 0.0973  # still surface; centre depth at which the sphere nears the floor
@@ -63,7 +63,7 @@ def read_run(run: Path):
     g = np.genfromtxt(run / "grains.csv", delimiter=",", names=True)
     g = g[g["id"] == 0]
     depth = SURFACE - g["z"]
-    t0 = float(np.interp(0.0, depth, g["t"]))  # the centre crosses the surface
+    t0 = crossing_time(g["t"], depth)
     v_cross = float(np.interp(t0, g["t"], -g["vz"]))
     return rho, case["fluid"]["dp"], case["domain"]["size"][0], g["t"] - t0, depth, v_cross
 

@@ -33,7 +33,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from sphere_entry_collect import write_table  # this folder is on sys.path when run as a script
-from sphidem.run.case_plots import reference
+from sphidem.run.case_plots import crossing_time, reference
 from sphidem.sph.vtk_output import read_pvd, read_vtp
 
 HERE = Path(__file__).resolve().parent
@@ -46,7 +46,7 @@ def series(run, rho):
     g = np.genfromtxt(run / "grains.csv", delimiter=",", names=True)
     g = g[g["id"] == 0]
     depth = SURFACE - g["z"]
-    t0 = float(np.interp(0.0, depth, g["t"]))
+    t0 = crossing_time(g["t"], depth)
     v = -g["vz"]
     weight = rho * 4.0 / 3.0 * np.pi * R ** 3 * 9.81
     cd = 2.0 * (g["fz"] + weight) / (RHO_F * np.pi * R * R * np.maximum(v, 1e-9) ** 2)

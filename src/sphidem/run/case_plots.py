@@ -134,13 +134,19 @@ def floating_box(run_dir: Path, case, fluid=None) -> dict:
             "heave_period_s": period, "heave_period_no_added_mass_s": t0, "heave_period_added_mass_s": t_added}
 
 
+def crossing_time(t, depth) -> float:
+    """Time at which a sinking grain's centre crosses the still surface (depth goes through 0);
+    the first time when the series never crosses it."""
+    return float(np.interp(0.0, depth, t)) if depth[0] <= 0 <= depth.max() else float(t[0])
+
+
 def sphere_entry(run_dir: Path, case, fluid=None) -> dict:
     """Depth of the centre below the still surface vs time since it crossed it, vs Aristoff's band."""
     spec = case.grains[0]
     surface = max(b.max[2] for b in case.fluid.blocks)
     g = _grains(run_dir)
     depth = surface - g["z"]
-    t0 = np.interp(0.0, depth, g["t"]) if depth[0] <= 0 <= depth.max() else g["t"][0]
+    t0 = crossing_time(g["t"], depth)
     ref = reference("sphere_water_entry_theory.csv")
     rho = int(round(spec.density))
     cols = [c for c in ref.dtype.names if c.startswith(f"zA_rho{rho}_")]
