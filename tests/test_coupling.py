@@ -118,9 +118,10 @@ def test_grain_of_fluid_density_stays_put(tmp_path, boundary):
 
 
 UNWETTED_CONTACT = pytest.mark.xfail(strict=True, reason=(
-    "no fluid fits between the sphere and the floor where their gap is under ~dp: the pressure is "
-    "missing on a patch of radius ~sqrt(2 R dp), which at R = 2 dp is the whole lower hemisphere "
-    "(fluid load measured -0.43 N, Archimedes +0.33 N; docs/coupling.md)"))
+    "no fluid fits between the sphere and the floor where their gap is under ~dp: the floor pressure "
+    "is missing on the patch where the gap is under 0.82 dp (0.61 dp at R = 2 dp, as here), measured "
+    "at dp = 10, 5 and 2.5 mm; fluid load -0.43 N, Archimedes +0.33 N; 5 % needs R/dp ~ 120 in this "
+    "tank (docs/validation/coupling/README.md)"))
 
 
 @pytest.mark.parametrize("boundary", [pytest.param("dbc", marks=DBC_GAP), pytest.param("mdbc", marks=UNWETTED_CONTACT)])
@@ -137,6 +138,48 @@ def test_pressed_grain_feels_weight_minus_buoyancy(tmp_path, boundary):
     V = 4 / 3 * np.pi * R**3
     expect = (rho_s - 1000.0) * V * 9.81
     assert np.mean(reactions) == pytest.approx(expect, rel=0.05)
+
+
+def floor_patch_force(gap, R, H, rho_f=1000.0, g=9.81):
+    """Hydrostatic force (N) on the cap of a sphere of radius R touching the floor of water H deep,
+    out to where the sphere is ``gap`` above the floor: ρ_f g ∫_0^r (H − z(s)) 2πs ds with
+    z(s) = R − √(R² − s²), r² = 2R·gap − gap², which is
+    ρ_f g π [r² (H − R) + (2/3) (R³ − (R − gap)³)]."""
+    r2 = 2.0 * R * gap - gap * gap
+    return rho_f * g * np.pi * (r2 * (H - R) + 2.0 / 3.0 * (R**3 - (R - gap) ** 3))
+
+
+def unwetted_gap(missing, R, H):
+    """The rim gap of the floor patch whose hydrostatic force is ``missing`` (N)."""
+    from scipy.optimize import brentq
+
+    return brentq(lambda gap: floor_patch_force(gap, R, H) - missing, 0.0, R)
+
+
+def test_grain_on_the_floor_misses_the_pressure_of_one_patch_at_any_depth(tmp_path):
+    """What the pressed sphere misses, checked against hydrostatics: no fluid fits where the
+    sphere is closer to the floor than about dp, so the sphere held touching the floor misses,
+    against the same sphere held in mid-water, the floor pressure ρ_f g (H − z) on a patch
+    around the contact. Everywhere else its pressure is hydrostatic, so the patch must be the
+    same at every depth: the rim gaps solved from the deficits at H = 100 and 150 mm agree
+    within 2 % (measured 0.6 %; 2 % of the gap is 2 % of the deficit, about 4 % of ρ_f g V).
+    docs/validation/coupling/README.md has the study at dp = 10, 5 and 2.5 mm."""
+    R = 0.02
+
+    def load(z, depth):
+        run = coupled(tmp_path, sphere(3000.0, z, fixed=True), name=f"on-floor-{z}-{depth}", t_end=0.1,
+                      H=depth + 0.04, depth=depth, boundary="mdbc")
+        loads = []
+        while run.fluid.t < 0.1:
+            run.coupled.step()
+            if run.fluid.t > 0.05:
+                loads.append(run.coupled.load_force[0, 2])
+        return np.mean(loads)
+
+    wetted = load(0.05, 0.1)
+    gaps = [unwetted_gap(wetted - load(R, depth), R, depth) for depth in (0.1, 0.15)]
+    assert 0.0 < gaps[0] < 0.01
+    assert gaps[1] == pytest.approx(gaps[0], rel=0.02), gaps
 
 
 def test_held_grain_feels_archimedes_and_its_weight_rests_on_the_contact(tmp_path):
