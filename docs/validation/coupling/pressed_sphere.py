@@ -53,7 +53,7 @@ def load_on(dp, depth, z, fixed, t_end, out):
     print(f"dp {dp * 1e3:g} mm H {depth * 1e3:g} mm z {z * 1e3:.2f} mm: fluid {f.n_fluid}, "
           f"sphere particles {cs.n_grain_particles}, {f.n_steps} steps, {time.time() - t0:.0f} s", flush=True)
     late = float(np.mean(loads[len(loads) // 2:]))  # the last quarter of t_end: is it settled?
-    return float(np.mean(loads)), float(np.std(loads)), late, rel, np.mean(rows, axis=0), float(run.state.x[0, 2])
+    return float(np.mean(loads)), float(np.std(loads)), late, rel, np.mean(rows, axis=0)
 
 
 def patch_force(r, depth):
@@ -167,12 +167,12 @@ def main():
             if z_held + R > depth - 2 * dp + 1e-9 or z_held - R < 2 * dp - 1e-9:
                 raise SystemExit(f"depth {depth} m leaves no room to hold the sphere off the floor and surface at dp {dp}")
             held, *_ = load_on(dp, depth, z_held, True, T_END, work)
-            floor, floor_sd, floor_late, rel, fz, z_end = load_on(dp, depth, R, True, T_END, work)
+            floor, floor_sd, floor_late, rel, fz = load_on(dp, depth, R, True, T_END, work)
             missing = held - floor
             g_dry = tc.unwetted_gap(missing, R, depth) if 0.0 < missing < tc.floor_patch_force(R, R, depth) else float("nan")
             r_dry = np.sqrt(2 * R * g_dry - g_dry**2)
             table.append(dict(dp_mm=dp * 1e3, R_over_dp=R / dp, depth_mm=depth * 1e3, tank_m=L, t_end_s=T_END,
-                              z_end_mm=round(z_end * 1e3, 3), archimedes_N=round(arch, 4),
+                              archimedes_N=round(arch, 4),
                               held_N=round(held, 4), held_over_arch=round(held / arch, 4),
                               floor_N=round(floor, 4), floor_sd_N=round(floor_sd, 4), floor_late_N=round(floor_late, 4),
                               floor_over_arch=round(floor / arch, 4), missing_N=round(missing, 4),
