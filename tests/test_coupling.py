@@ -25,6 +25,7 @@ blocks = [{{ min = [0.0, 0.0, 0.0], max = [{L}, {L}, {depth}] }}]
 [sph]
 boundary = "{boundary}"
 h_swl = {depth}
+wall_loads = {wall_loads}
 [dem]
 kn = 1.0e4
 kt = 9.0e3
@@ -32,8 +33,10 @@ restitution = 0.3
 """
 
 
-def prepared(tmp_path, grains, name="t", t_end=0.1, L=0.12, H=0.14, depth=0.1, dp=0.01, boundary="dbc"):
-    text = TANK.format(name=name, t_end=t_end, L=L, H=H, depth=depth, dp=dp, boundary=boundary) + grains
+def prepared(tmp_path, grains, name="t", t_end=0.1, L=0.12, H=0.14, depth=0.1, dp=0.01, boundary="dbc",
+             wall_loads=False):
+    text = TANK.format(name=name, t_end=t_end, L=L, H=H, depth=depth, dp=dp, boundary=boundary,
+                       wall_loads=str(wall_loads).lower()) + grains
     path = tmp_path / f"{name}.toml"
     path.write_text(text)
     return simulation.prepare(str(path), out=str(tmp_path / f"run-{name}"))
@@ -67,7 +70,8 @@ position = [{position[0]}, {position[1]}, {position[2]}]
 
 
 def test_momentum_of_fluid_and_grains_changes_only_by_gravity_and_walls(tmp_path):
-    run = coupled(tmp_path, sphere(2000.0, 0.07) + sphere(1500.0, 0.03).replace("0.06, 0.06", "0.04, 0.08"))
+    run = coupled(tmp_path, sphere(2000.0, 0.07) + sphere(1500.0, 0.03).replace("0.06, 0.06", "0.04, 0.08"),
+                  wall_loads=True)  # the walls' reaction on the fluid enters the balance
     f, dem, st = run.fluid, run.solver, run.state
     g = np.asarray(f.gravity)
     walls = f.bound.body < 0

@@ -152,18 +152,22 @@ def run(
     sets: list[str] = typer.Option([], "--set", help="Override key.path=value (repeatable)."),
     resume_dir: Optional[Path] = typer.Option(None, "--resume", help="Continue the run in this directory."),
     serial: bool = typer.Option(False, "--serial", help="Serial kernels (identical results)."),
+    threads: Optional[int] = typer.Option(None, "--threads", min=1,
+                                          help="Threads of the parallel kernels (default: run.threads)."),
 ):
     """Run a case; writes the run directory of DESIGN §9."""
     from .run import simulation
 
     _setup_logging()
     parallel = False if serial else None
+    if threads is not None:
+        sets = [*sets, f"run.threads={threads}"]
     bar, update = _progress_bar()
     if resume_dir is not None:
         if bar:
             bar.start()
         try:
-            summary = simulation.resume(resume_dir, parallel=parallel, progress=update, t_end=t_end)
+            summary = simulation.resume(resume_dir, parallel=parallel, progress=update, t_end=t_end, threads=threads)
         finally:
             if bar:
                 bar.stop()

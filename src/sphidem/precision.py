@@ -5,6 +5,9 @@ grids, ...). float64 by default; benchmarks decide whether a float32 path is wor
 """
 
 import numpy as np
+from llvmlite import ir
+from numba import types
+from numba.extending import intrinsic
 
 REAL = np.float64
 """dtype of the hot arrays."""
@@ -15,8 +18,34 @@ INDEX = np.int64
 FASTMATH = {"nsz", "arcp", "contract", "afn", "reassoc"}
 """Restricted fastmath set: no ``nnan``/``ninf``, so NaN checks keep working."""
 
-JIT = dict(cache=True, fastmath=FASTMATH, nogil=True)
-"""Options for scalar and serial kernels (``numba.njit(**JIT)``)."""
+JIT = dict(cache=True, fastmath=FASTMATH, nogil=True, error_model="numpy")
+"""Options for scalar and serial kernels (``numba.njit(**JIT)``). ``error_model="numpy"``: a
+float division by zero gives ±inf/NaN (caught by the NaN guards) instead of raising; the
+check Python's model puts before every division is a branch that keeps LLVM from vectorising
+the pair loops (measured: the fluid pass ran 1.8× faster without it, docs/performance.md)."""
 
 JIT_PARALLEL = dict(JIT, parallel=True)
 """Options for the ``prange`` loops."""
+
+
+@intrinsic
+def float_bits(typingctx, x):
+    """The IEEE-754 bit pattern of a float64 as an int64 (a register move, no conversion).
+
+    For x ≥ 0 the order of the bit patterns is the order of the numbers, so a running
+    ``max`` of ``float_bits(max(x, 0))`` is a max-reduction that LLVM vectorises (a float
+    max-reduction it does not, without the ``nnan`` flag that would disable the NaN guards).
+    """
+    def codegen(context, builder, signature, args):
+        return builder.bitcast(args[0], ir.IntType(64))
+
+    return types.int64(types.float64), codegen
+
+
+@intrinsic
+def bits_float(typingctx, x):
+    """Inverse of :func:`float_bits`: the float64 whose bit pattern is the int64 ``x``."""
+    def codegen(context, builder, signature, args):
+        return builder.bitcast(args[0], ir.DoubleType())
+
+    return types.float64(types.int64), codegen

@@ -6,7 +6,7 @@ import pytest
 from sphidem.sph import hydrostatic_case
 from sphidem.sph.boundary import body_force_torque, solve4, tank_walls, wall_layers
 from sphidem.sph.neighbours import build_cell_list
-from sphidem.sph.rows import position_rows
+from sphidem.sph.columns import position_columns
 import sphidem.sph.boundary as bnd
 
 
@@ -76,7 +76,7 @@ def test_mdbc_still_water_wet_dry_and_fallback():
     fs, fo = build_cell_list(s.fluid_x, g)
     rho = np.zeros(s.n_bound)
     wet = np.full(s.n_bound, -1.0)
-    bnd.mdbc_state_serial(s.bound.x, s.bound.ghost, position_rows(s.fluid_x, s.fluid_rho, fo),
+    bnd.mdbc_state_serial(s.bound.x, s.bound.ghost, position_columns(s.fluid_x, s.fluid_rho, fo),
                           s.fluid_mass, g.origin, g.inv_cell, g.dims4, fs, s.h, s.a_d, 1000.0, 1e-3,
                           *s.gravity, s.c0, rho, wet)
     gz = s.bound.ghost[:, 2]

@@ -21,7 +21,8 @@ _CACHE = {}
 def _settle(boundary):
     if boundary in _CACHE:
         return _CACHE[boundary]
-    case = hydrostatic_case(0.01, size=SIZE, depth=H, boundary=boundary)
+    # wall_loads: the test below sums the walls' reaction
+    case = hydrostatic_case(0.01, size=SIZE, depth=H, boundary=boundary, wall_loads=True)
     s = case.system
     mid = np.array([[0.5 * SIZE[0], 0.5 * SIZE[1], 0.5 * H]])
     samples = []

@@ -37,7 +37,7 @@ def fluid_parameters(case) -> FluidParameters:
                            delta=s.delta, nu=f.viscosity, boundary=s.boundary, cfl=s.cfl,
                            gravity=tuple(case.dem.gravity), h_swl=s.h_swl, resort_every=s.resort_every,
                            parallel=case.run.parallel, mdbc_dry=s.mdbc_dry,
-                           p_min=-math.inf if s.min_pressure is None else s.min_pressure)
+                           p_min=-math.inf if s.min_pressure is None else s.min_pressure, wall_loads=s.wall_loads)
 
 
 def build_fluid(case, source, model=None, state=None) -> FluidSystem:

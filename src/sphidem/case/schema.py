@@ -41,6 +41,8 @@ class OutputSection(Section):
 class RunSection(Section):
     checkpoint_minutes: float = Field(10.0, gt=0, description="wall-clock minutes between checkpoints")
     parallel: bool = Field(True, description="threaded kernels (False: the serial twins; same results)")
+    threads: int = Field(0, ge=0, description="threads of the parallel kernels (0: SPHIDEM_THREADS if set, else "
+                         "all cores; capped at numba's pool; `sphidem run --threads N` overrides)")
     max_fluid_out_fraction: float = Field(0.01, ge=0, le=1, description="fraction of the fluid particles that may be "
                                           "excluded (left the domain, passed through a wall or left the density range) before the run stops")
     rho_out: tuple[float, float] = Field((0.7, 1.3), description="fluid particles with a density outside these "
@@ -206,6 +208,8 @@ class SphSection(Section):
         None, le=0, description="floor of the Tait pressure, Pa: P = max(P, min_pressure); 0 keeps the water from "
         "pulling on walls, grains and itself below the ambient pressure, as where air can get in (a cavity "
         "open to the atmosphere); default none, tension allowed (DualSPHysics); see sphidem.sph.eos")
+    wall_loads: bool = Field(False, description="also compute the fluid's acceleration of the fixed wall particles "
+                             "(the load on the tank, FluidSystem.bound_acc); off, the boundary pass skips that work")
     grain_clearance: Optional[float] = Field(
         None, ge=0, le=1, description="fluid lattice sites closer than this many dp outside a grain's surface "
         "are removed at the start; default 0 with mDBC (only those inside: the lattice continues into the "

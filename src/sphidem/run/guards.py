@@ -2,7 +2,10 @@
 
 from __future__ import annotations
 
+import numba
 import numpy as np
+
+from ..precision import JIT
 
 OVERLAP_LIMIT = 0.5
 """largest node overlap accepted during a run, as a fraction of the smallest equivalent radius"""
@@ -51,6 +54,25 @@ def through_walls(x, size, open_top: bool, dp: float) -> np.ndarray:
     return out
 
 
+@numba.njit(**JIT)
+def _fluid_outliers(x, rho, lo, hi, size, open_top, tol, rho_lo, rho_hi, out, dense):
+    """One pass over the fluid: ``out`` (left the domain [lo, hi] or more than ``tol`` behind a
+    tank wall, see :func:`through_walls`), ``dense`` (density out of [rho_lo, rho_hi]);
+    returns how many particles are flagged."""
+    n = 0
+    for i in range(x.shape[0]):
+        o = False
+        for a in range(3):
+            o = o or x[i, a] < lo[a] or x[i, a] > hi[a] or x[i, a] < -tol
+        o = o or x[i, 0] > size[0] + tol or x[i, 1] > size[1] + tol
+        o = o or (not open_top and x[i, 2] > size[2] + tol)
+        d = rho[i] < rho_lo or rho[i] > rho_hi
+        out[i] = o
+        dense[i] = d
+        n += o or d
+    return n
+
+
 def check_fluid(fluid, case) -> np.ndarray:
     """Exclude fluid particles that left the domain, passed through a tank wall
     (:func:`through_walls`) or whose density left ``run.rho_out``·ρ0 (DualSPHysics' RhopOut:
@@ -58,12 +80,13 @@ def check_fluid(fluid, case) -> np.ndarray:
     the run when more than ``run.max_fluid_out_fraction`` of the fluid has been excluded.
     Returns the ids excluded now."""
     x = fluid.fluid_x
-    out = np.any(x < fluid.domain_lo, axis=1) | np.any(x > fluid.domain_hi, axis=1)
-    out |= through_walls(x, case.domain.size, case.domain.open_top, fluid.params.dp)
     rho0 = fluid.params.rho0
     lo, hi = case.run.rho_out
-    dense = (fluid.fluid_rho < lo * rho0) | (fluid.fluid_rho > hi * rho0)
-    if not (out.any() or dense.any()):
+    n = x.shape[0]
+    out, dense = np.empty(n, np.bool_), np.empty(n, np.bool_)
+    if not _fluid_outliers(x, fluid.fluid_rho, np.asarray(fluid.domain_lo, float), np.asarray(fluid.domain_hi, float),
+                           np.asarray(case.domain.size, float), bool(case.domain.open_top), 0.5 * fluid.params.dp,
+                           lo * rho0, hi * rho0, out, dense):
         return np.zeros(0, np.int64)
     where = f"step {fluid.n_steps}, t = {fluid.t:.6g} s"
     n_out, n_dense = int(out.sum()), int((dense & ~out).sum())

@@ -11,6 +11,7 @@ import numpy as np
 
 from ..dem.rigid_motion import rotation_matrices
 from ..sph.vtk_output import write_pvd
+from .final_picture import picture  # noqa: F401  (re-exported: the final picture lives there)
 
 GRAIN_COLUMNS = ("t", "id", "x", "y", "z", "qw", "qx", "qy", "qz", "vx", "vy", "vz", "wx", "wy", "wz",
                  "fx", "fy", "fz")
@@ -120,72 +121,3 @@ class RunDirectory:
         tmp = self.path / "summary.json.tmp"
         tmp.write_text(json.dumps(summary, indent=2))
         tmp.replace(self.path / "summary.json")
-
-
-def picture(run_dir: Path, model, state, domain_size, title: str, fluid=None, t=None) -> Path:
-    """PNG of the final state: fluid particles (coloured by speed) and every grain's nodes in
-    the tank, and the energy history beside it."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    t = state.t if t is None else t
-    fig = plt.figure(figsize=(12, 5.5))
-    ax = fig.add_subplot(1, 2, 1, projection="3d")
-    if fluid is not None and fluid.n_fluid:
-        step = max(1, fluid.n_fluid // 40000)
-        x = fluid.fluid_x[::step]
-        speed = np.linalg.norm(fluid.fluid_v[::step], axis=1)
-        sc = ax.scatter(x[:, 0], x[:, 1], x[:, 2], s=1.0, c=speed, cmap="viridis", alpha=0.5, linewidths=0,
-                        vmin=0.0, vmax=max(float(speed.max()), 1e-6))
-        fig.colorbar(sc, ax=ax, shrink=0.5, pad=0.12, label="fluid speed (m/s)")
-    n_grains = 0
-    if model is not None:
-        rot = rotation_matrices(state.q)
-        cmap = plt.get_cmap("tab20")
-        n_grains = model.n_grains
-        for g in range(model.n_grains):
-            s = model.shapes[model.grain_shape[g]]
-            p = state.x[g] + s.nodes @ rot[g].T
-            ax.scatter(p[:, 0], p[:, 1], p[:, 2], s=0.8, color=cmap(g % 20), depthshade=True, linewidths=0)
-    lx, ly, lz = domain_size
-    for xs, ys, zs in _box_edges(lx, ly, lz):
-        ax.plot(xs, ys, zs, color="0.4", lw=0.8)
-    ax.set_box_aspect((lx, ly, lz))
-    ax.set_xlabel("x (m)")
-    ax.set_ylabel("y (m)")
-    ax.set_zlabel("z (m)")
-    ax.set_title(f"{title}: t = {t:.4g} s, {n_grains} grains", fontsize=10)
-    energy = np.genfromtxt(Path(run_dir) / "energy.csv", delimiter=",", names=True)
-    ax2 = fig.add_subplot(1, 2, 2)
-    if energy.size > 1:
-        # settling runs span decades: log scale; with fluid, linear
-        plot = ax2.plot if fluid is not None else ax2.semilogy
-        floor = 0.0 if fluid is not None else 1e-30
-        if model is not None:
-            plot(energy["t"], np.maximum(energy["kinetic_energy"], floor), label="grain kinetic energy")
-            released = energy["potential_energy"][0] - energy["potential_energy"]
-            plot(energy["t"], np.maximum(released, floor), label="grain potential energy released")
-        if fluid is not None:
-            plot(energy["t"], energy["fluid_kinetic_energy"], label="fluid kinetic energy")
-        ax2.set_xlabel("t (s)")
-        ax2.set_ylabel("J")
-        ax2.legend(fontsize=8)
-        ax2.grid(alpha=0.3)
-        ax2.set_title("energy", fontsize=10)
-    out = Path(run_dir) / "final.png"
-    fig.savefig(out, dpi=110, bbox_inches="tight")
-    plt.close(fig)
-    return out
-
-
-def _box_edges(lx, ly, lz):
-    c = np.array([[0, 0, 0], [lx, 0, 0], [lx, ly, 0], [0, ly, 0]])
-    edges = []
-    for k in range(4):
-        a, b = c[k], c[(k + 1) % 4]
-        edges.append(([a[0], b[0]], [a[1], b[1]], [0, 0]))
-        edges.append(([a[0], b[0]], [a[1], b[1]], [lz, lz]))
-        edges.append(([a[0], a[0]], [a[1], a[1]], [0, lz]))
-    return edges

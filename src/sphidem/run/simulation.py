@@ -24,6 +24,7 @@ from ..sph.system import FluidInstabilityError
 from .guards import UnstableRun, check_fluid, check_state
 from .case_plots import case_plots
 from .output import RunDirectory, picture
+from ..threads import use_threads
 
 
 class Interrupted(Exception):
@@ -78,8 +79,9 @@ class Run:
     """A case being run in ``run_dir``: DEM only, fluid only, or coupled."""
 
     def __init__(self, case, source, scene, run_dir: Path, resume_state=None, extra=None, parallel=None,
-                 resuming: bool = False):
+                 resuming: bool = False, threads: int | None = None):
         self.case = case
+        self.threads = use_threads(threads or case.run.threads)
         self.source = source
         self.model = scene.model
         self.state = scene.state if resume_state is None else resume_state
@@ -226,7 +228,8 @@ class Run:
             parts.append(f"{self.fluid.n_fluid} fluid and {self.fluid.n_bound} boundary particles, "
                          f"dp = {self.fluid.params.dp:g} m, h = {self.fluid.h:.4g} m, c0 = {self.fluid.c0:.4g} m/s, "
                          f"{self.fluid.params.boundary}")
-        log.info("%s: %s; to t = %g s", self.case.case.name, "; ".join(parts), t_end)
+        log.info("%s: %s; to t = %g s on %d thread%s", self.case.case.name, "; ".join(parts), t_end, self.threads,
+                 "" if self.threads == 1 else "s")
         start = time.perf_counter()
         last_ckpt = last_log = start
         log_steps, log_t = 0, self.t  # the logged rate and ETA use the last interval (no JIT start-up)
@@ -418,9 +421,10 @@ def start(case, source, scene, run_dir: Path, parallel=None, progress=None, max_
     return run.run(progress, max_steps)
 
 
-def resume(run_dir: Path, parallel=None, progress=None, max_steps=None, t_end=None) -> dict:
+def resume(run_dir: Path, parallel=None, progress=None, max_steps=None, t_end=None, threads=None) -> dict:
     """Continue the run in ``run_dir`` from its checkpoint; ``t_end`` (s) moves the end time,
-    so that a completed run can be extended (case.toml is rewritten with it)."""
+    so that a completed run can be extended (case.toml is rewritten with it); ``threads``
+    overrides the case's run.threads."""
     run_dir = Path(run_dir)
     if not (run_dir / checkpoint.NAME).exists():
         raise InputError(run_dir, "no checkpoint.npz here to resume from")
@@ -441,7 +445,8 @@ def resume(run_dir: Path, parallel=None, progress=None, max_steps=None, t_end=No
     state, extra = checkpoint.load(run_dir)
     if scene.model is None:
         state = None
-    run = Run(case, source, scene, run_dir, resume_state=state, extra=extra, parallel=parallel, resuming=True)
+    run = Run(case, source, scene, run_dir, resume_state=state, extra=extra, parallel=parallel, resuming=True,
+              threads=threads)
     run.out.truncate_after(run.t)
     if run.solver is not None:
         run.solver.overlaps(run.state)  # forces of the checkpointed state for the next snapshot row

@@ -59,9 +59,9 @@ from numba import prange
 
 from ..precision import INDEX, JIT, JIT_PARALLEL, REAL
 from .interaction import artificial_viscosity
-from .neighbours import REACH, block_empty, row_window
-from .rows import position_rows
-from .kernel import wendland_f, wendland_w
+from .neighbours import REACH, block_empty, cell_range, row_window
+from .columns import position_columns
+from .kernel import wendland_f, wendland_f_near, wendland_w
 
 FIXED_WALL = -1
 """Body id of the fixed tank walls."""
@@ -181,8 +181,12 @@ def solve4(a00, a01, a02, a03, a10, a11, a12, a13, a20, a21, a22, a23, a30, a31,
 
 
 @numba.njit(**JIT)
-def _mdbc_body(b, bx, bghost, frow, fmass, origin, inv_cell, dims, f_start,
+def _mdbc_body(b, bx, bghost, fcol, fmass, origin, inv_cell, dims, f_start,
                h, a_d, rho0, det_limit, gx, gy, gz, c0, brho, bwet):
+    fx = fcol[0]
+    fy = fcol[1]
+    fz = fcol[2]
+    frho = fcol[6]
     gpx = bghost[b, 0]
     gpy = bghost[b, 1]
     gpz = bghost[b, 2]
@@ -205,16 +209,16 @@ def _mdbc_body(b, bx, bghost, frow, fmass, origin, inv_cell, dims, f_start,
             if f_start[base + min(cx + REACH, dims[0] - 1) + 1] == f_start[base + max(cx - REACH, 0)]:
                 continue  # no fluid in the row (most wall particles): skip the window
             x0, x1 = row_window(gpx, gpy, gpz, cx, yy, zz, origin, inv_cell, dims, r2max)
-            for j in range(f_start[base + x0], f_start[base + x1 + 1]):
-                dx = frow[j, 0] - gpx
-                dy = frow[j, 1] - gpy
-                dz = frow[j, 2] - gpz
+            lo, hi = cell_range(f_start, base, x0, x1)
+            for j in range(lo, hi):
+                dx = fx[j] - gpx
+                dy = fy[j] - gpy
+                dz = fz[j] - gpz
                 r2 = dx * dx + dy * dy + dz * dz
-                if r2 >= r2max:
-                    continue
+                near = r2 < r2max  # a select, not a branch: the loop vectorises
                 r = math.sqrt(r2)
-                rhoj = frow[j, 6]
-                vol = fmass / rhoj
+                rhoj = frho[j]
+                vol = fmass / rhoj if near else 0.0
                 w = wendland_w(r, h, a_d) * vol
                 # ∇_g W = F (r_g − r_j) = −F d
                 f = -wendland_f(r, h, a_d) * vol
@@ -268,25 +272,26 @@ def _mdbc_body(b, bx, bghost, frow, fmass, origin, inv_cell, dims, f_start,
 
 
 @numba.njit(**JIT_PARALLEL)
-def mdbc_state_parallel(bx, bghost, frow, fmass, origin, inv_cell, dims, f_start,
+def mdbc_state_parallel(bx, bghost, fcol, fmass, origin, inv_cell, dims, f_start,
                         h, a_d, rho0, det_limit, gx, gy, gz, c0, brho, bwet):
     """mDBC density ``brho`` and wet flag ``bwet`` (1 wet, 0 dry) of every boundary particle.
 
     Gravity (gx, gy, gz) and c0 carry a Shepard value from the centroid of its neighbours
-    hydrostatically (fallback, and the wet test at the ghost node). ``frow``: the fluid rows
-    in cell order (:mod:`sphidem.sph.rows`; position and density are read). prange gather.
+    hydrostatically (fallback, and the wet test at the ghost node). ``fcol``: the fluid
+    columns in cell order (:mod:`sphidem.sph.columns`; position and density are read).
+    prange gather.
     """
     for b in prange(bx.shape[0]):
-        _mdbc_body(b, bx, bghost, frow, fmass, origin, inv_cell, dims, f_start,
+        _mdbc_body(b, bx, bghost, fcol, fmass, origin, inv_cell, dims, f_start,
                    h, a_d, rho0, det_limit, gx, gy, gz, c0, brho, bwet)
 
 
 @numba.njit(**JIT)
-def mdbc_state_serial(bx, bghost, frow, fmass, origin, inv_cell, dims, f_start,
+def mdbc_state_serial(bx, bghost, fcol, fmass, origin, inv_cell, dims, f_start,
                       h, a_d, rho0, det_limit, gx, gy, gz, c0, brho, bwet):
     """Serial twin of :func:`mdbc_state_parallel`."""
     for b in range(bx.shape[0]):
-        _mdbc_body(b, bx, bghost, frow, fmass, origin, inv_cell, dims, f_start,
+        _mdbc_body(b, bx, bghost, fcol, fmass, origin, inv_cell, dims, f_start,
                    h, a_d, rho0, det_limit, gx, gy, gz, c0, brho, bwet)
 
 
@@ -294,7 +299,7 @@ def mdbc_density_parallel(bx, bghost, fx, frho, fmass, origin, inv_cell, dims, f
                           f_order, h, a_d, rho0, det_limit, brho):
     """mDBC density of every boundary particle from its ghost node, without gravity (the
     Shepard fallback is then the plain Shepard value); see :func:`mdbc_state_parallel`."""
-    mdbc_state_parallel(bx, bghost, position_rows(fx, frho, f_order), fmass, origin, inv_cell, dims,
+    mdbc_state_parallel(bx, bghost, position_columns(fx, frho, f_order), fmass, origin, inv_cell, dims,
                     f_start, h, a_d, rho0, det_limit, 0.0, 0.0, 0.0, 1.0, brho,
                     np.empty(bx.shape[0], REAL))
 
@@ -302,7 +307,7 @@ def mdbc_density_parallel(bx, bghost, fx, frho, fmass, origin, inv_cell, dims, f
 def mdbc_density_serial(bx, bghost, fx, frho, fmass, origin, inv_cell, dims, f_start,
                         f_order, h, a_d, rho0, det_limit, brho):
     """Serial twin of :func:`mdbc_density_parallel`."""
-    mdbc_state_serial(bx, bghost, position_rows(fx, frho, f_order), fmass, origin, inv_cell, dims,
+    mdbc_state_serial(bx, bghost, position_columns(fx, frho, f_order), fmass, origin, inv_cell, dims,
                    f_start, h, a_d, rho0, det_limit, 0.0, 0.0, 0.0, 1.0, brho,
                    np.empty(bx.shape[0], REAL))
 
@@ -312,9 +317,17 @@ def mdbc_density_serial(bx, bghost, fx, frho, fmass, origin, inv_cell, dims, f_s
 
 
 @numba.njit(**JIT)
-def _boundary_body(b, bx, bv, brho, bp, bwet, p_wet, frow, fmass,
+def _boundary_body(b, with_acc, bx, bv, brho, bp, bwet, p_wet, fcol, fmass,
                    origin, inv_cell, dims, f_start, h, a_d, eta2, alpha, c0, nu,
                    bacc, bdrho):
+    fx = fcol[0]
+    fy = fcol[1]
+    fz = fcol[2]
+    fvx = fcol[3]
+    fvy = fcol[4]
+    fvz = fcol[5]
+    frho = fcol[6]
+    fpr = fcol[7]
     xb = bx[b, 0]
     yb = bx[b, 1]
     zb = bx[b, 2]
@@ -322,9 +335,12 @@ def _boundary_body(b, bx, bv, brho, bp, bwet, p_wet, frow, fmass,
     vyb = bv[b, 1]
     vzb = bv[b, 2]
     rhob = brho[b]
+    inv_b = 1.0 / rhob
     prb = bp[b]
     wet = bwet[b]
     r2max = 4.0 * h * h
+    inv_h = 1.0 / h
+    f_coef = -5.0 * a_d / (h * h)
     ax = 0.0
     ay = 0.0
     az = 0.0
@@ -344,33 +360,36 @@ def _boundary_body(b, bx, bv, brho, bp, bwet, p_wet, frow, fmass,
             if f_start[base + min(cx + REACH, dims[0] - 1) + 1] == f_start[base + max(cx - REACH, 0)]:
                 continue  # no fluid in the row (most wall particles): skip the window
             x0, x1 = row_window(xb, yb, zb, cx, yy, zz, origin, inv_cell, dims, r2max)
-            for j in range(f_start[base + x0], f_start[base + x1 + 1]):
-                dx = xb - frow[j, 0]
-                dy = yb - frow[j, 1]
-                dz = zb - frow[j, 2]
+            lo, hi = cell_range(f_start, base, x0, x1)
+            for j in range(lo, hi):
+                dx = xb - fx[j]
+                dy = yb - fy[j]
+                dz = zb - fz[j]
                 r2 = dx * dx + dy * dy + dz * dz
-                if r2 >= r2max:
-                    continue
-                fr = wendland_f(math.sqrt(r2), h, a_d)
-                rhoj = frow[j, 6]
-                dvx = vxb - frow[j, 3]
-                dvy = vyb - frow[j, 4]
-                dvz = vzb - frow[j, 5]
+                fr = wendland_f_near(r2, inv_h, f_coef) if r2 < r2max else 0.0
+                rhoj = frho[j]
+                dvx = vxb - fvx[j]
+                dvy = vyb - fvy[j]
+                dvz = vzb - fvz[j]
                 dot = dvx * dx + dvy * dy + dvz * dz
-                dot_rr2 = dot / (r2 + eta2)
-                pj = frow[j, 7]
-                wet_pair = 1.0 if pj > p_wet else wet
-                s = -fmass * (wet_pair * (prb + pj) / (rhob * rhoj)
-                              + artificial_viscosity(dot_rr2, h, alpha, c0, 0.5 * (rhob + rhoj))) * fr
-                ax += s * dx
-                ay += s * dy
-                az += s * dz
-                if nu > 0.0:
-                    lam = fmass * 4.0 * nu * fr * r2 / ((rhob + rhoj) * (r2 + eta2))
-                    ax += lam * dvx
-                    ay += lam * dvy
-                    az += lam * dvz
-                cont += fmass / rhoj * dot * fr
+                inv_j = 1.0 / rhoj
+                cont += fmass * inv_j * dot * fr
+                if with_acc:
+                    inv_e = 1.0 / (r2 + eta2)
+                    inv_sum = 1.0 / (rhob + rhoj)
+                    dot_rr2 = dot * inv_e
+                    pj = fpr[j]
+                    wet_pair = 1.0 if pj > p_wet else wet
+                    s = -fmass * (wet_pair * (prb + pj) * inv_b * inv_j
+                                  + artificial_viscosity(dot_rr2, h, alpha, c0, inv_sum)) * fr
+                    ax += s * dx
+                    ay += s * dy
+                    az += s * dz
+                    if nu > 0.0:
+                        lam = fmass * 4.0 * nu * fr * r2 * inv_e * inv_sum
+                        ax += lam * dvx
+                        ay += lam * dvy
+                        az += lam * dvz
     bacc[b, 0] = ax
     bacc[b, 1] = ay
     bacc[b, 2] = az
@@ -378,23 +397,24 @@ def _boundary_body(b, bx, bv, brho, bp, bwet, p_wet, frow, fmass,
 
 
 @numba.njit(**JIT_PARALLEL)
-def boundary_pass_parallel(bx, bv, brho, bp, bwet, p_wet, frow, fmass,
+def boundary_pass_parallel(targets, with_acc, bx, bv, brho, bp, bwet, p_wet, fcol, fmass,
                            origin, inv_cell, dims, f_start, h, a_d, eta2, alpha, c0, nu,
                            bacc, bdrho):
-    """Acceleration a_b from fluid neighbours and DBC dρ_b/dt of every boundary particle."""
-    for b in prange(bx.shape[0]):
-        _boundary_body(b, bx, bv, brho, bp, bwet, p_wet, frow, fmass,
+    """DBC dρ_b/dt and, if ``with_acc``, the acceleration a_b from fluid neighbours (else 0) of
+    the boundary particles ``targets`` (the others are left as they are)."""
+    for k in prange(targets.shape[0]):
+        _boundary_body(targets[k], with_acc, bx, bv, brho, bp, bwet, p_wet, fcol, fmass,
                        origin, inv_cell, dims, f_start, h, a_d, eta2, alpha, c0, nu,
                        bacc, bdrho)
 
 
 @numba.njit(**JIT)
-def boundary_pass_serial(bx, bv, brho, bp, bwet, p_wet, frow, fmass,
+def boundary_pass_serial(targets, with_acc, bx, bv, brho, bp, bwet, p_wet, fcol, fmass,
                          origin, inv_cell, dims, f_start, h, a_d, eta2, alpha, c0, nu,
                          bacc, bdrho):
     """Serial twin of :func:`boundary_pass_parallel`."""
-    for b in range(bx.shape[0]):
-        _boundary_body(b, bx, bv, brho, bp, bwet, p_wet, frow, fmass,
+    for k in range(targets.shape[0]):
+        _boundary_body(targets[k], with_acc, bx, bv, brho, bp, bwet, p_wet, fcol, fmass,
                        origin, inv_cell, dims, f_start, h, a_d, eta2, alpha, c0, nu,
                        bacc, bdrho)
 

@@ -10,17 +10,33 @@ Time step (from the forces at n):
 The element-wise updates are numpy expressions shared by the serial and parallel paths.
 """
 
+import math
+
+import numba
 import numpy as np
+
+from ..precision import JIT
+
+
+@numba.njit(**JIT)
+def _maxima(acc, fluid_v, visc):
+    a2 = 0.0
+    v2 = 0.0
+    vm = 0.0
+    for i in range(acc.shape[0]):
+        a2 = max(a2, acc[i, 0] * acc[i, 0] + acc[i, 1] * acc[i, 1] + acc[i, 2] * acc[i, 2])
+        v2 = max(v2, fluid_v[i, 0] * fluid_v[i, 0] + fluid_v[i, 1] * fluid_v[i, 1] + fluid_v[i, 2] * fluid_v[i, 2])
+        vm = max(vm, visc[i])
+    return a2, v2, vm
 
 
 def time_step(h, cfl, c0, acc, fluid_v, visc):
     """Variable CFL time step (s) from accelerations (N,3), velocities (N,3), viscous rates (N,)."""
     if acc.shape[0] == 0:
         return cfl * h / c0
-    amax = float(np.sqrt(np.max(np.einsum("ij,ij->i", acc, acc))))
-    vmax = float(np.sqrt(np.max(np.einsum("ij,ij->i", fluid_v, fluid_v))))
-    viscmax = max(float(np.max(visc)), 0.0)
-    dt_f = np.sqrt(h / amax) if amax > 0.0 else np.inf
+    a2, v2, viscmax = _maxima(acc, fluid_v, visc)
+    amax, vmax = math.sqrt(a2), math.sqrt(v2)
+    dt_f = math.sqrt(h / amax) if amax > 0.0 else math.inf
     dt_cv = h / (max(c0, 10.0 * vmax) + h * viscmax)
     return cfl * min(dt_f, dt_cv)
 

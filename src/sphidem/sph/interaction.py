@@ -7,7 +7,8 @@ For every fluid particle a, gathered over fluid and boundary neighbours b within
   Π_ab = −α c0 μ_ab / ρ̄_ab if v_ab·r_ab < 0, μ_ab = h v_ab·r_ab / (r² + η²)           (eq. 6)
   dρ_a/dt = ρ_a Σ_b (m_b/ρ_b) v_ab·∇_aW_ab + D_a                                       (eq. 7)
   D_a = 2δ h c0 Σ_b [(ρ_b − ρ_a) − ρ^H_ab] (−r_ab·∇_aW_ab)/(r² + η²) · m_b/ρ_b           (eq. 8)
-  ρ^H_ab = ρ0 [(1 + ρ0 g (z_a − z_b)/B)^{1/7} − 1]   (Fourtakas et al. 2019)
+  ρ^H_ab = ρ0 [(1 + ρ0 g (z_a − z_b)/B)^{1/7} − 1]   (Fourtakas et al. 2019; by its series,
+           see :func:`hydrostatic_density_series`)
 
 For a boundary neighbour b the pressure part (P_a + P_b)/(ρ_a ρ_b) is multiplied by its wet flag
 (0 for an mDBC particle whose ghost node lies above the free surface, see
@@ -18,9 +19,9 @@ neighbour counts.
 The density diffusion acts between fluid particles only (as DualSPHysics' Fourtakas form:
 boundary densities are not fluid densities). Each particle writes only itself (gather), so the
 parallel and the serial loop call one body and give identical results. The per-pair laws are
-scalar functions (math only) reusable by a CUDA path. The neighbours are read from rows in
-cell order (:mod:`sphidem.sph.rows`), and each cell row only over the x-cells that can reach
-the kernel sphere (:func:`sphidem.sph.neighbours.row_window`).
+scalar functions (math only) reusable by a CUDA path. The neighbours are read from columns
+in cell order (:mod:`sphidem.sph.columns`), and each cell row only over the x-cells that can
+reach the kernel sphere (:func:`sphidem.sph.neighbours.row_window`).
 """
 
 import math
@@ -28,20 +29,39 @@ import math
 import numba
 from numba import prange
 
-from ..precision import JIT, JIT_PARALLEL
-from .neighbours import REACH, row_window
-from .kernel import wendland_f
+from ..precision import JIT, JIT_PARALLEL, bits_float, float_bits
+from .neighbours import REACH, cell_range, row_window
+from .kernel import wendland_f, wendland_f_near
 
 
 @numba.njit(**JIT)
-def artificial_viscosity(dot_rr2, h, alpha, c0, rho_mean):
-    """Monaghan's Π_ab = −α c0 μ_ab/ρ̄_ab with μ_ab = h v_ab·r_ab/(r²+η²); 0 when separating.
+def artificial_viscosity(dot_rr2, h, alpha, c0, inv_rho_sum):
+    """Monaghan's Π_ab = −α c0 μ_ab/ρ̄_ab with μ_ab = h v_ab·r_ab/(r²+η²), ρ̄_ab = (ρ_a + ρ_b)/2;
+    0 when separating.
 
-    ``dot_rr2`` = v_ab·r_ab/(r²+η²) (1/s).
+    ``dot_rr2`` = v_ab·r_ab/(r²+η²) (1/s), ``inv_rho_sum`` = 1/(ρ_a + ρ_b) (m³/kg; the pair
+    loops share it with the laminar term). Written with ``min`` rather than a branch so that
+    the pair loops stay vectorisable.
     """
-    if dot_rr2 >= 0.0:
-        return 0.0
-    return -alpha * c0 * h * dot_rr2 / rho_mean
+    return -2.0 * alpha * c0 * h * min(dot_rr2, 0.0) * inv_rho_sum
+
+
+@numba.njit(**JIT)
+def hydrostatic_density_series(u, rho0):
+    """ρ0[(1 + u)^{1/7} − 1] by its binomial series to u⁵ (kg/m³).
+
+    The truncation error is below 0.023 u⁶ ρ0 for |u| ≤ 0.3: 3e-10·ρ0 at |u| = 0.05. In the
+    fluid pass u = ρ0 g dz/B with |dz| < 2h, so |u| < 14 g h/c0² ≤ 0.14 h/H_swl (c0 ≥
+    10√(g H_swl)): below 0.05 for any still-water height above 2.8 h, below 0.28 (error
+    < 1.1e-5·ρ0, a thousandth of the density's own fluctuations) for a layer one particle deep. A pow per pair would
+    cost a third of the fluid pass and keep it from vectorising.
+    """
+    return rho0 * u * (1.0 / 7.0 + u * (-3.0 / 49.0 + u * (13.0 / 343.0 + u * (
+        -65.0 / 2401.0 + u * (351.0 / 16807.0)))))
+
+
+SERIES_LIMIT = 0.05
+"""|u| below which :func:`hydrostatic_density_difference` uses the binomial series."""
 
 
 @numba.njit(**JIT)
@@ -53,35 +73,55 @@ def hydrostatic_density_difference(dz, rho0, b, g):
     is below 4e-10·ρ0; a pow per pair would cost a third of the fluid pass.
     """
     u = rho0 * g * dz / b
-    if abs(u) < 0.05:
-        return rho0 * u * (1.0 / 7.0 + u * (-3.0 / 49.0 + u * (13.0 / 343.0 + u * (
-            -65.0 / 2401.0 + u * (351.0 / 16807.0)))))
+    if abs(u) < SERIES_LIMIT:
+        return hydrostatic_density_series(u, rho0)
     return rho0 * ((1.0 + u) ** (1.0 / 7.0) - 1.0)
 
 
 @numba.njit(**JIT)
-def _fluid_body(k, frow, f_order, fmass, brow, bwet, p_wet, bmass,
+def _fluid_body(k, fcol, f_order, fmass, bcol, bwet, p_wet, bmass,
                 origin, inv_cell, dims, f_start, b_start,
                 h, a_d, eta2, alpha, c0, nu, delta, rho0, b_tait, gx, gy, gz,
                 acc, drho, visc):
-    xi = frow[k, 0]
-    yi = frow[k, 1]
-    zi = frow[k, 2]
-    vxi = frow[k, 3]
-    vyi = frow[k, 4]
-    vzi = frow[k, 5]
-    rhoi = frow[k, 6]
-    pri = frow[k, 7]
+    # The inner loops read unit-stride columns, have no branch but selects and reduce the
+    # viscous rate through float_bits: LLVM vectorises them (see sphidem.sph.columns).
+    fx = fcol[0]
+    fy = fcol[1]
+    fz = fcol[2]
+    fvx = fcol[3]
+    fvy = fcol[4]
+    fvz = fcol[5]
+    frho = fcol[6]
+    fpr = fcol[7]
+    bx = bcol[0]
+    by = bcol[1]
+    bz = bcol[2]
+    bvx = bcol[3]
+    bvy = bcol[4]
+    bvz = bcol[5]
+    brho = bcol[6]
+    bpr = bcol[7]
+    xi = fx[k]
+    yi = fy[k]
+    zi = fz[k]
+    vxi = fvx[k]
+    vyi = fvy[k]
+    vzi = fvz[k]
+    rhoi = frho[k]
+    pri = fpr[k]
     inv_i = 1.0 / rhoi
     pressed = pri > p_wet  # every boundary neighbour acts with its pressure (see boundary.py)
     r2max = 4.0 * h * h
     gmag = math.sqrt(gx * gx + gy * gy + gz * gz)
+    k_hyd = rho0 * gmag / b_tait  # u = k_hyd dz in the Fourtakas term
+    inv_h = 1.0 / h
+    f_coef = -5.0 * a_d / (h * h)
     ax = 0.0
     ay = 0.0
     az = 0.0
     cont = 0.0
     diff = 0.0
-    vmax = 0.0
+    vbits = 0  # float_bits of the largest v_ab·r_ab/(r²+η²) ≥ 0
     cx = min(max(int((xi - origin[0]) * inv_cell), 0), dims[0] - 1)
     cy = min(max(int((yi - origin[1]) * inv_cell), 0), dims[1] - 1)
     cz = min(max(int((zi - origin[2]) * inv_cell), 0), dims[2] - 1)
@@ -90,63 +130,65 @@ def _fluid_body(k, frow, f_order, fmass, brow, bwet, p_wet, bmass,
             x0, x1 = row_window(xi, yi, zi, cx, yy, zz, origin, inv_cell, dims, r2max)
             base = dims[0] * (yy + dims[1] * zz)
             # fluid neighbours (the particle itself adds exactly 0: every term carries r_ab)
-            for j in range(f_start[base + x0], f_start[base + x1 + 1]):
-                dx = xi - frow[j, 0]
-                dy = yi - frow[j, 1]
-                dz = zi - frow[j, 2]
+            lo, hi = cell_range(f_start, base, x0, x1)
+            for j in range(lo, hi):
+                dx = xi - fx[j]
+                dy = yi - fy[j]
+                dz = zi - fz[j]
                 r2 = dx * dx + dy * dy + dz * dz
-                if r2 >= r2max:
-                    continue
-                fr = wendland_f(math.sqrt(r2), h, a_d)
-                rhoj = frow[j, 6]
+                near = r2 < r2max
+                fr = wendland_f_near(r2, inv_h, f_coef) if near else 0.0
+                rhoj = frho[j]
                 inv_j = 1.0 / rhoj
-                dvx = vxi - frow[j, 3]
-                dvy = vyi - frow[j, 4]
-                dvz = vzi - frow[j, 5]
+                inv_sum = 1.0 / (rhoi + rhoj)
+                dvx = vxi - fvx[j]
+                dvy = vyi - fvy[j]
+                dvz = vzi - fvz[j]
                 dot = dvx * dx + dvy * dy + dvz * dz
                 inv_e = 1.0 / (r2 + eta2)
                 dot_rr2 = dot * inv_e
-                vmax = max(vmax, dot_rr2)
-                s = -fmass * ((pri + frow[j, 7]) * inv_i * inv_j
-                              + artificial_viscosity(dot_rr2, h, alpha, c0, 0.5 * (rhoi + rhoj))) * fr
+                vbits = max(vbits, float_bits(max(dot_rr2, 0.0) if near else 0.0))
+                s = -fmass * ((pri + fpr[j]) * inv_i * inv_j
+                              + artificial_viscosity(dot_rr2, h, alpha, c0, inv_sum)) * fr
                 ax += s * dx
                 ay += s * dy
                 az += s * dz
                 if nu > 0.0:
-                    lam = fmass * 4.0 * nu * fr * r2 * inv_e / (rhoi + rhoj)
+                    lam = fmass * 4.0 * nu * fr * r2 * inv_e * inv_sum
                     ax += lam * dvx
                     ay += lam * dvy
                     az += lam * dvz
                 vol = fmass * inv_j
                 cont += vol * dot * fr
-                rh = hydrostatic_density_difference(dz, rho0, b_tait, gmag)
+                rh = hydrostatic_density_series(k_hyd * dz, rho0)
                 diff += ((rhoj - rhoi) - rh) * (-fr * r2) * inv_e * vol
             # boundary neighbours
-            for j in range(b_start[base + x0], b_start[base + x1 + 1]):
-                dx = xi - brow[j, 0]
-                dy = yi - brow[j, 1]
-                dz = zi - brow[j, 2]
+            lo, hi = cell_range(b_start, base, x0, x1)
+            for j in range(lo, hi):
+                dx = xi - bx[j]
+                dy = yi - by[j]
+                dz = zi - bz[j]
                 r2 = dx * dx + dy * dy + dz * dz
-                if r2 >= r2max:
-                    continue
-                fr = wendland_f(math.sqrt(r2), h, a_d)
-                rhoj = brow[j, 6]
+                near = r2 < r2max
+                fr = wendland_f_near(r2, inv_h, f_coef) if near else 0.0
+                rhoj = brho[j]
                 inv_j = 1.0 / rhoj
-                dvx = vxi - brow[j, 3]
-                dvy = vyi - brow[j, 4]
-                dvz = vzi - brow[j, 5]
+                inv_sum = 1.0 / (rhoi + rhoj)
+                dvx = vxi - bvx[j]
+                dvy = vyi - bvy[j]
+                dvz = vzi - bvz[j]
                 dot = dvx * dx + dvy * dy + dvz * dz
                 inv_e = 1.0 / (r2 + eta2)
                 dot_rr2 = dot * inv_e
-                vmax = max(vmax, dot_rr2)
+                vbits = max(vbits, float_bits(max(dot_rr2, 0.0) if near else 0.0))
                 wet = 1.0 if pressed else bwet[j]
-                s = -bmass * (wet * (pri + brow[j, 7]) * inv_i * inv_j
-                              + artificial_viscosity(dot_rr2, h, alpha, c0, 0.5 * (rhoi + rhoj))) * fr
+                s = -bmass * (wet * (pri + bpr[j]) * inv_i * inv_j
+                              + artificial_viscosity(dot_rr2, h, alpha, c0, inv_sum)) * fr
                 ax += s * dx
                 ay += s * dy
                 az += s * dz
                 if nu > 0.0:
-                    lam = bmass * 4.0 * nu * fr * r2 * inv_e / (rhoi + rhoj)
+                    lam = bmass * 4.0 * nu * fr * r2 * inv_e * inv_sum
                     ax += lam * dvx
                     ay += lam * dvy
                     az += lam * dvz
@@ -156,35 +198,35 @@ def _fluid_body(k, frow, f_order, fmass, brow, bwet, p_wet, bmass,
     acc[i, 1] = ay + gy
     acc[i, 2] = az + gz
     drho[i] = rhoi * cont + 2.0 * delta * h * c0 * diff
-    visc[i] = vmax
+    visc[i] = bits_float(vbits)
 
 
 @numba.njit(**JIT_PARALLEL)
-def fluid_pass_parallel(frow, f_order, fmass, brow, bwet, p_wet, bmass,
+def fluid_pass_parallel(fcol, f_order, fmass, bcol, bwet, p_wet, bmass,
                         origin, inv_cell, dims, f_start, b_start,
                         h, a_d, eta2, alpha, c0, nu, delta, rho0, b_tait, gx, gy, gz,
                         acc, drho, visc):
     """Momentum + continuity + diffusion for all fluid particles (prange gather).
 
-    ``frow``/``brow``: fluid and boundary rows in cell order (:mod:`sphidem.sph.rows`),
-    ``bwet``: wet flags in the boundary rows' order; the results go to particle
-    ``f_order[k]`` of row k.
+    ``fcol``/``bcol``: fluid and boundary columns (8, N) in cell order
+    (:mod:`sphidem.sph.columns`), ``bwet``: wet flags in the boundary columns' order; the
+    results go to particle ``f_order[k]`` of entry k.
     """
-    for k in prange(frow.shape[0]):
-        _fluid_body(k, frow, f_order, fmass, brow, bwet, p_wet, bmass,
+    for k in prange(fcol.shape[1]):
+        _fluid_body(k, fcol, f_order, fmass, bcol, bwet, p_wet, bmass,
                     origin, inv_cell, dims, f_start, b_start,
                     h, a_d, eta2, alpha, c0, nu, delta, rho0, b_tait, gx, gy, gz,
                     acc, drho, visc)
 
 
 @numba.njit(**JIT)
-def fluid_pass_serial(frow, f_order, fmass, brow, bwet, p_wet, bmass,
+def fluid_pass_serial(fcol, f_order, fmass, bcol, bwet, p_wet, bmass,
                       origin, inv_cell, dims, f_start, b_start,
                       h, a_d, eta2, alpha, c0, nu, delta, rho0, b_tait, gx, gy, gz,
                       acc, drho, visc):
     """Serial twin of :func:`fluid_pass_parallel` (same body, range loop)."""
-    for k in range(frow.shape[0]):
-        _fluid_body(k, frow, f_order, fmass, brow, bwet, p_wet, bmass,
+    for k in range(fcol.shape[1]):
+        _fluid_body(k, fcol, f_order, fmass, bcol, bwet, p_wet, bmass,
                     origin, inv_cell, dims, f_start, b_start,
                     h, a_d, eta2, alpha, c0, nu, delta, rho0, b_tait, gx, gy, gz,
                     acc, drho, visc)

@@ -39,3 +39,12 @@ def wendland_f(r, h, a_d):
         return 0.0
     t = 1.0 - 0.5 * q
     return -5.0 * a_d * t * t * t / (h * h)
+
+
+@numba.njit(**JIT)
+def wendland_f_near(r2, inv_h, f_coef):
+    """F(r) of :func:`wendland_f` for a pair known to be within 2h, from r² and the constants
+    1/h and f_coef = −5 a_D/h² (no branch and no division: the form the vectorised pair loops
+    use)."""
+    t = 1.0 - 0.5 * math.sqrt(r2) * inv_h
+    return f_coef * t * t * t

@@ -140,6 +140,14 @@ def row_window(px, py, pz, cx, yy, zz, origin, inv_cell, dims, r2max):
 
 
 @numba.njit(**JIT)
+def cell_range(cell_start, base, x0, x1):
+    """The entries [lo, hi) of the sorted order held by cells x0..x1 of the row whose first
+    cell is ``base``, as unsigned integers: numba then emits no negative-index wraparound on
+    the loads, which would keep the pair loops from vectorising."""
+    return numba.uint64(cell_start[base + x0]), numba.uint64(cell_start[base + x1 + 1])
+
+
+@numba.njit(**JIT)
 def block_empty(cx, cy, cz, dims, cell_start):
     """True if no point lies in the (2 REACH + 1)³ block of cells around (cx, cy, cz).
 

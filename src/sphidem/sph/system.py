@@ -12,17 +12,18 @@ import math
 import time
 from dataclasses import dataclass, field
 
+import numba
 import numpy as np
 
 from ..errors import InputError
-from ..precision import INDEX, REAL
+from ..precision import INDEX, JIT, REAL
 from . import boundary as bnd
 from . import interaction as inter
 from .eos import hydrostatic_density, sound_speed, tait_b
 from .integrator import symplectic_step
 from .kernel import wendland_alpha_d
 from .neighbours import CellGrid, build_cell_list
-from .rows import pack_rows
+from .columns import pack_columns
 
 BOUNDARY_CHOICES = ("dbc", "mdbc")
 
@@ -51,7 +52,9 @@ class FluidParameters:
     test of mDBC wall particles, "pressure" | "hydrostatic" | "none" (see
     :mod:`sphidem.sph.boundary`); p_min: floor of the Tait pressure (Pa), −∞ = none
     (see :mod:`sphidem.sph.eos`); dt_min: abort when
-    dt falls below this (s), None = 1e-4 × the first time step.
+    dt falls below this (s), None = 1e-4 × the first time step; wall_loads: also compute the
+    fluid acceleration a_b of the fixed wall particles (the load on the tank; off, it is 0 and
+    the boundary pass skips that work).
     """
 
     dp: float
@@ -71,6 +74,7 @@ class FluidParameters:
     mdbc_dry: str = "pressure"
     p_min: float = -math.inf
     dt_min: float | None = None
+    wall_loads: bool = False
 
     def validate(self, source="FluidParameters"):
         """Raise :class:`~sphidem.errors.InputError` on a value the solver cannot use."""
@@ -208,6 +212,13 @@ class FluidSystem:
         self.bound_acc = np.ascontiguousarray(self.bound_acc[order])
         self.bound_id = self.bound_id[order]
         self._bound_list = None
+        # the boundary pass: the bodies' particles need their acceleration (the fluid load),
+        # the fixed walls only with wall_loads; DBC walls need their density rate, mDBC walls
+        # take their density from the ghost nodes and need nothing
+        walls = self.bound.body < 0
+        acc = ~walls | self.params.wall_loads
+        self._acc_targets = np.nonzero(acc)[0].astype(INDEX)
+        self._rate_targets = np.nonzero(~acc if self.params.boundary == "dbc" else np.zeros_like(acc))[0].astype(INDEX)
 
     def add_boundary_particles(self, particles, rho=None):
         """Append boundary particles (e.g. a grain's shell); ρ0 unless ``rho`` is given."""
@@ -269,7 +280,7 @@ class FluidSystem:
         With mDBC, ``brho`` is overwritten by the ghost-node densities first, and
         ``bound_wet`` (M,) by the wet flags (0: ghost node above the free surface, no pressure
         force; all 1 with DBC). Also sets ``bound_acc`` (fluid acceleration received by each
-        boundary particle).
+        body particle, and each fixed wall particle if ``params.wall_loads``; 0 otherwise).
         """
         p = self.params
         g = self.grid
@@ -282,7 +293,7 @@ class FluidSystem:
         gx, gy, gz = (float(c) for c in self.gravity)
         fp = np.empty(n, REAL)
         self._pressure(frho, p.rho0, self.b_tait, p.p_min, fp)
-        frow = pack_rows(fx, fv, frho, fp, f_order)
+        self._fcol = frow = pack_columns(fx, fv, frho, fp, f_order, getattr(self, "_fcol", None))
         wet = np.ones(m, REAL)
         if p.boundary == "mdbc":
             self._mdbc(self.bound.x, self.bound.ghost, frow, self.fluid_mass, g.origin,
@@ -291,7 +302,8 @@ class FluidSystem:
         self.bound_wet = wet
         bp = np.empty(m, REAL)
         self._pressure(brho, p.rho0, self.b_tait, p.p_min, bp)
-        brow = pack_rows(self.bound.x, self.bound.v, brho, bp, b_order)
+        self._bcol = brow = pack_columns(self.bound.x, self.bound.v, brho, bp, b_order,
+                                         getattr(self, "_bcol", None))
         acc = np.empty((n, 3), REAL)
         drho = np.empty(n, REAL)
         visc = np.empty(n, REAL)
@@ -304,10 +316,12 @@ class FluidSystem:
                          self.bound_mass, g.origin, g.inv_cell, g.dims, f_start, b_start,
                          self.h, self.a_d, self.eta2, p.alpha, self.c0, p.nu,
                          p.delta, p.rho0, self.b_tait, gx, gy, gz, acc, drho, visc)
-        bdrho = np.empty(m, REAL)
-        self._bpass(self.bound.x, self.bound.v, brho, bp, wet, p_wet, frow, self.fluid_mass,
-                    g.origin, g.inv_cell, g.dims, f_start, self.h, self.a_d, self.eta2,
-                    p.alpha, self.c0, p.nu, self.bound_acc, bdrho)
+        bdrho = np.zeros(m, REAL)
+        for targets, with_acc in ((self._acc_targets, True), (self._rate_targets, False)):
+            if targets.size:
+                self._bpass(targets, with_acc, self.bound.x, self.bound.v, brho, bp, wet, p_wet, frow,
+                            self.fluid_mass, g.origin, g.inv_cell, g.dims, f_start, self.h, self.a_d,
+                            self.eta2, p.alpha, self.c0, p.nu, self.bound_acc, bdrho)
         return acc, drho, bdrho, visc
 
     def check_time_step(self, dt):
@@ -321,6 +335,8 @@ class FluidSystem:
 
     def check_finite(self):
         """Raise :class:`FluidInstabilityError` naming the particles whose state is not finite."""
+        if _all_finite(self.fluid_x, self.fluid_v, self.fluid_rho, self.bound_rho):
+            return
         bad = ~(np.isfinite(self.fluid_x).all(axis=1) & np.isfinite(self.fluid_v).all(axis=1)
                 & np.isfinite(self.fluid_rho))
         bbad = ~np.isfinite(self.bound_rho)
@@ -375,6 +391,19 @@ class FluidSystem:
         """Fluid force and torque on bodies 0..B−1 about ``centres`` (B,3): (F, T)."""
         return bnd.body_force_torque(self.bound.x, self.bound_acc, self.bound_mass,
                                      self.bound.body, centres)
+
+
+@numba.njit(**JIT)
+def _all_finite(x, v, rho, brho):
+    """True if every fluid position, velocity and density and every boundary density is finite
+    (one pass, no temporary arrays: the check runs after every step)."""
+    for i in range(x.shape[0]):
+        if not (math.isfinite(x[i, 0] + x[i, 1] + x[i, 2] + v[i, 0] + v[i, 1] + v[i, 2] + rho[i])):
+            return False
+    for i in range(brho.shape[0]):
+        if not math.isfinite(brho[i]):
+            return False
+    return True
 
 
 class Every:

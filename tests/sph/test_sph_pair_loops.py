@@ -1,0 +1,137 @@
+"""The vectorised pair loops against a brute-force evaluation of the same equations.
+
+The fluid and boundary passes walk cell rows, mask the pairs beyond 2h with selects and reduce
+the viscous rate through the float's bit pattern (sphidem.sph.columns, sphidem.precision);
+here they are compared with a plain all-pairs NumPy evaluation of DualSPHysics' equations
+(momentum with artificial and laminar viscosity, continuity, Fourtakas diffusion with the exact
+ρ^H) on a jittered block of fluid above a wall, random velocities and densities. Tolerance
+1e-9 relative: sums of ~200 terms in a different order (≈1e-14) and the binomial series for
+ρ^H (error < 3e-10·ρ0 here, |u| < 0.003).
+"""
+
+import math
+
+import numpy as np
+
+from sphidem.precision import bits_float, float_bits
+from sphidem.sph import interaction as inter, boundary as bnd
+from sphidem.sph.boundary import tank_walls
+from sphidem.sph.columns import pack_columns
+from sphidem.sph.eos import sound_speed, tait_b
+from sphidem.sph.kernel import wendland_alpha_d, wendland_f
+from sphidem.sph.neighbours import CellGrid, build_cell_list
+
+import numba
+
+DP, HDP, RHO0, NU, ALPHA, DELTA = 0.01, 2.0, 1000.0, 1e-6, 0.01, 0.1
+G = np.array([0.0, 0.0, -9.81])
+
+
+@numba.njit
+def _bit_max(x):
+    m = 0
+    for i in range(x.shape[0]):
+        m = max(m, float_bits(max(x[i], 0.0)))
+    return bits_float(m)
+
+
+def test_bit_pattern_max_is_the_max_of_the_non_negative_values():
+    rng = np.random.default_rng(1)
+    for x in (rng.normal(size=1000), -np.abs(rng.normal(size=50)), np.array([0.0, -0.0, 3e-310, 1e300])):
+        assert _bit_max(x) == max(float(x.max()), 0.0)
+
+
+def _scene():
+    rng = np.random.default_rng(7)
+    size = (0.1, 0.08, 0.1)
+    axis = [(np.arange(int(round(s / DP))) + 0.5) * DP for s in (0.1, 0.08, 0.06)]
+    fx = np.stack(np.meshgrid(*axis, indexing="ij"), -1).reshape(-1, 3)
+    fx += rng.uniform(-0.2, 0.2, fx.shape) * DP
+    fv = rng.normal(scale=0.3, size=fx.shape)
+    frho = RHO0 * (1.0 + rng.uniform(-0.01, 0.02, len(fx)))
+    walls = tank_walls(size, DP, 4)
+    bx = walls.x
+    bv = np.zeros_like(bx)
+    brho = RHO0 * (1.0 + rng.uniform(0.0, 0.02, len(bx)))
+    return fx, fv, frho, bx, bv, brho
+
+
+def _brute(fx, fv, frho, bx, bv, brho, h, c0, b):
+    a_d = wendland_alpha_d(h)
+    eta2 = 0.01 * h * h
+    m = RHO0 * DP ** 3
+    pf = b * ((frho / RHO0) ** 7 - 1.0)
+    pb = b * ((brho / RHO0) ** 7 - 1.0)
+    g = float(np.linalg.norm(G))
+    n = len(fx)
+    acc = np.tile(G, (n, 1))
+    drho, visc = np.zeros(n), np.zeros(n)
+    for i in range(n):
+        for x, v, rho, p, fluid in ((fx, fv, frho, pf, True), (bx, bv, brho, pb, False)):
+            d = fx[i] - x
+            r2 = np.einsum("ij,ij->i", d, d)
+            sel = (r2 < 4 * h * h) & (r2 > 0)
+            d, r2, dv, rj, pj = d[sel], r2[sel], fv[i] - v[sel], rho[sel], p[sel]
+            fr = np.array([wendland_f(math.sqrt(q), h, a_d) for q in r2])
+            dot = np.einsum("ij,ij->i", dv, d)
+            mu = h * dot / (r2 + eta2)
+            pi_ab = np.where(dot < 0, -ALPHA * c0 * mu / (0.5 * (frho[i] + rj)), 0.0)
+            s = -m * ((pf[i] + pj) / (frho[i] * rj) + pi_ab) * fr
+            lam = m * 4 * NU * fr * r2 / ((frho[i] + rj) * (r2 + eta2))
+            acc[i] += (s[:, None] * d + lam[:, None] * dv).sum(axis=0)
+            drho[i] += frho[i] * np.sum(m / rj * dot * fr)
+            if fluid:
+                rh = RHO0 * ((1 + RHO0 * g * d[:, 2] / b) ** (1 / 7) - 1)
+                drho[i] += 2 * DELTA * h * c0 * np.sum(((rj - frho[i]) - rh) * (-fr * r2) / (r2 + eta2) * m / rj)
+            visc[i] = max(visc[i], float(np.max(dot / (r2 + eta2), initial=0.0)))
+    return acc, drho, visc
+
+
+def test_fluid_and_boundary_passes_match_brute_force():
+    fx, fv, frho, bx, bv, brho = _scene()
+    h = HDP * DP
+    c0 = sound_speed(20.0, 9.81, 0.06)
+    b = tait_b(c0, RHO0)
+    a_d = wendland_alpha_d(h)
+    grid = CellGrid.covering(np.array([-0.05, -0.05, -0.05]), np.array([0.15, 0.13, 0.15]), 2 * h)
+    f_start, f_order = build_cell_list(fx, grid)
+    b_start, b_order = build_cell_list(bx, grid)
+    pf = np.empty(len(fx))
+    inter.pressure_serial(frho, RHO0, b, -math.inf, pf)
+    pb = np.empty(len(bx))
+    inter.pressure_serial(brho, RHO0, b, -math.inf, pb)
+    fcol = pack_columns(fx, fv, frho, pf, f_order)
+    bcol = pack_columns(bx, bv, brho, pb, b_order)
+    n, m = len(fx), len(bx)
+    acc, drho, visc = np.empty((n, 3)), np.empty(n), np.empty(n)
+    mass = RHO0 * DP ** 3
+    inter.fluid_pass_serial(fcol, f_order, mass, bcol, np.ones(m), -math.inf, mass, grid.origin, grid.inv_cell,
+                            grid.dims, f_start, b_start, h, a_d, 0.01 * h * h, ALPHA, c0, NU, DELTA, RHO0, b,
+                            *G, acc, drho, visc)
+    ref_acc, ref_drho, ref_visc = _brute(fx, fv, frho, bx, bv, brho, h, c0, b)
+    scale_a = np.abs(ref_acc - G).max()
+    np.testing.assert_allclose(acc, ref_acc, rtol=0, atol=1e-9 * scale_a)
+    np.testing.assert_allclose(drho, ref_drho, rtol=0, atol=1e-9 * np.abs(ref_drho).max())
+    # a max of per-pair values, each rounded once differently (a reciprocal times a product)
+    np.testing.assert_allclose(visc, ref_visc, rtol=1e-14, atol=0)
+    assert visc.max() > 0
+    # the boundary pass: the fluid's pull on each wall particle, with and without the
+    # acceleration, against the same pairs seen from the wall
+    bacc, bdrho = np.full((m, 3), 7.0), np.full(m, 7.0)
+    bnd.boundary_pass_serial(np.arange(m), True, bx, bv, brho, pb, np.ones(m), -math.inf, fcol, mass,
+                             grid.origin, grid.inv_cell, grid.dims, f_start, h, a_d, 0.01 * h * h, ALPHA,
+                             c0, NU, bacc, bdrho)
+    # action = reaction pair by pair: Σ_b m a_b (walls) = −Σ_f m (a_f − g) from the walls
+    acc_w, _, _ = _brute(fx, fv, frho, bx, bv, brho, h, c0, b)
+    acc_f, _, _ = _brute(fx, fv, frho, bx[:0], bv[:0], brho[:0], h, c0, b)
+    wall_on_fluid = mass * (acc_w - acc_f).sum(axis=0)
+    np.testing.assert_allclose(mass * bacc.sum(axis=0), -wall_on_fluid, atol=1e-9 * np.abs(wall_on_fluid).max())
+    rates = np.full(m, 7.0)
+    zero_acc = np.full((m, 3), 7.0)
+    bnd.boundary_pass_serial(np.arange(m), False, bx, bv, brho, pb, np.ones(m), -math.inf, fcol, mass,
+                             grid.origin, grid.inv_cell, grid.dims, f_start, h, a_d, 0.01 * h * h, ALPHA,
+                             c0, NU, zero_acc, rates)
+    # the same sums, vectorised in another grouping
+    np.testing.assert_allclose(rates, bdrho, rtol=0, atol=1e-12 * np.abs(bdrho).max())
+    assert np.all(zero_acc == 0.0)
+    assert np.abs(bdrho).max() > 0
