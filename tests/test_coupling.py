@@ -133,7 +133,6 @@ def test_pressed_grain_feels_weight_minus_buoyancy(tmp_path, boundary):
     """A sphere resting on the floor of still water: floor reaction = (m − ρ_f V) g within 5 %."""
     R, rho_s = 0.02, 3000.0
     run = coupled(tmp_path, sphere(rho_s, R + 2e-4), name=f"pressed-{boundary}", t_end=0.3, boundary=boundary)
-    run.case.dem.restitution = 0.3
     reactions = []
     while run.fluid.t < 0.3:
         run.coupled.step()
@@ -303,7 +302,7 @@ def test_fluid_and_grain_particles_continue_one_lattice(tmp_path):
     assert len(sites(run)[1]) < len(inside_tank)  # DBC: the sites within dp/2 outside stay empty
 
     tilted = box((0.04, 0.03, 0.02), 2000.0, (0.0613, 0.0577, 0.0521)) + "orientation = [0.9239, 0.0, 0.3827, 0.0]\n"
-    text = TANK.format(name="tilt", t_end=0.1, L=0.12, H=0.14, depth=0.1, dp=dp, boundary="mdbc")
+    text = TANK.format(name="tilt", t_end=0.1, L=0.12, H=0.14, depth=0.1, dp=dp, boundary="mdbc", wall_loads="false")
     text = text.replace('boundary = "mdbc"', 'boundary = "mdbc"\ngrain_lattice = "tank"') + tilted
     path = tmp_path / "tilt.toml"
     path.write_text(text)

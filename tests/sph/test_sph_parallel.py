@@ -7,8 +7,11 @@ import pytest
 from sphidem.sph import dam_break_case
 
 
+@pytest.mark.skipif(numba.config.NUMBA_NUM_THREADS < 2,
+                    reason="one thread: the parallel loops would run as the serial ones")
 @pytest.mark.parametrize("boundary", ["dbc", "mdbc"])
 def test_parallel_equals_serial_bitwise(boundary):
+    numba.set_num_threads(numba.config.NUMBA_NUM_THREADS)  # a fixture may have pinned one
     states = []
     for parallel in (False, True):
         case = dam_break_case(0.03, boundary=boundary, parallel=parallel, resort_every=3)
@@ -17,6 +20,5 @@ def test_parallel_equals_serial_bitwise(boundary):
             s.step()
         states.append((s.fluid_x.copy(), s.fluid_v.copy(), s.fluid_rho.copy(), s.bound_rho.copy(),
                        s.bound_acc.copy(), s.t))
-    assert numba.get_num_threads() >= 1
     for a, b in zip(*states):
         assert np.array_equal(a, b)
