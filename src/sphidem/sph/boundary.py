@@ -58,7 +58,7 @@ import numpy as np
 from numba import prange
 
 from ..precision import INDEX, JIT, JIT_PARALLEL, REAL
-from .interaction import artificial_viscosity
+from .interaction import momentum_pair
 from .neighbours import REACH, block_empty, cell_range, row_window
 from .columns import position_columns
 from .kernel import wendland_f, wendland_f_near, wendland_w
@@ -380,13 +380,12 @@ def _boundary_body(b, with_acc, bx, bv, brho, bp, bwet, p_wet, fcol, fmass,
                     dot_rr2 = dot * inv_e
                     pj = fpr[j]
                     wet_pair = 1.0 if pj > p_wet else wet
-                    s = -fmass * (wet_pair * (prb + pj) * inv_b * inv_j
-                                  + artificial_viscosity(dot_rr2, h, alpha, c0, inv_sum)) * fr
+                    s, lam = momentum_pair(prb, pj, inv_b, inv_j, wet_pair, dot_rr2, inv_sum, fr, r2, inv_e,
+                                           fmass, h, alpha, c0, nu)
                     ax += s * dx
                     ay += s * dy
                     az += s * dz
                     if nu > 0.0:
-                        lam = fmass * 4.0 * nu * fr * r2 * inv_e * inv_sum
                         ax += lam * dvx
                         ay += lam * dvy
                         az += lam * dvz

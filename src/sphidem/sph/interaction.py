@@ -47,6 +47,20 @@ def artificial_viscosity(dot_rr2, h, alpha, c0, inv_rho_sum):
 
 
 @numba.njit(**JIT)
+def momentum_pair(p_a, p_b, inv_a, inv_b, wet, dot_rr2, inv_sum, fr, r2, inv_e, mass, h, alpha, c0, nu):
+    """The pair's share of dv_a/dt (eqs. 5-6), as (s, λ): s r_ab + λ v_ab (m/s²).
+
+    s = −m_b [wet·(P_a + P_b)/(ρ_a ρ_b) + Π_ab] F(r), λ = m_b 4ν F(r) r²/((ρ_a + ρ_b)(r² + η²));
+    ``inv_a``, ``inv_b`` = 1/ρ, ``inv_sum`` = 1/(ρ_a + ρ_b), ``inv_e`` = 1/(r² + η²), ``wet`` the
+    boundary neighbour's wet flag (1 for fluid). One law for the fluid pass's two loops and the
+    boundary pass (with a and b swapped there, so that action equals reaction).
+    """
+    s = -mass * (wet * (p_a + p_b) * inv_a * inv_b + artificial_viscosity(dot_rr2, h, alpha, c0, inv_sum)) * fr
+    lam = mass * 4.0 * nu * fr * r2 * inv_e * inv_sum
+    return s, lam
+
+
+@numba.njit(**JIT)
 def hydrostatic_density_series(u, rho0):
     """ρ0[(1 + u)^{1/7} − 1] by its binomial series to u⁵ (kg/m³).
 
@@ -148,13 +162,12 @@ def _fluid_body(k, fcol, f_order, fmass, bcol, bwet, p_wet, bmass,
                 inv_e = 1.0 / (r2 + eta2)
                 dot_rr2 = dot * inv_e
                 vbits = max(vbits, float_bits(max(dot_rr2, 0.0) if near else 0.0))
-                s = -fmass * ((pri + fpr[j]) * inv_i * inv_j
-                              + artificial_viscosity(dot_rr2, h, alpha, c0, inv_sum)) * fr
+                s, lam = momentum_pair(pri, fpr[j], inv_i, inv_j, 1.0, dot_rr2, inv_sum, fr, r2, inv_e,
+                                       fmass, h, alpha, c0, nu)
                 ax += s * dx
                 ay += s * dy
                 az += s * dz
                 if nu > 0.0:
-                    lam = fmass * 4.0 * nu * fr * r2 * inv_e * inv_sum
                     ax += lam * dvx
                     ay += lam * dvy
                     az += lam * dvz
@@ -182,13 +195,12 @@ def _fluid_body(k, fcol, f_order, fmass, bcol, bwet, p_wet, bmass,
                 dot_rr2 = dot * inv_e
                 vbits = max(vbits, float_bits(max(dot_rr2, 0.0) if near else 0.0))
                 wet = 1.0 if pressed else bwet[j]
-                s = -bmass * (wet * (pri + bpr[j]) * inv_i * inv_j
-                              + artificial_viscosity(dot_rr2, h, alpha, c0, inv_sum)) * fr
+                s, lam = momentum_pair(pri, bpr[j], inv_i, inv_j, wet, dot_rr2, inv_sum, fr, r2, inv_e,
+                                       bmass, h, alpha, c0, nu)
                 ax += s * dx
                 ay += s * dy
                 az += s * dz
                 if nu > 0.0:
-                    lam = bmass * 4.0 * nu * fr * r2 * inv_e * inv_sum
                     ax += lam * dvx
                     ay += lam * dvy
                     az += lam * dvz
