@@ -93,6 +93,7 @@ def test_momentum_of_fluid_and_grains_changes_only_by_gravity_and_walls(tmp_path
     np.testing.assert_allclose(dp_total, impulse, atol=1e-9 * scale)
 
 
+@pytest.mark.slow
 def test_denser_sphere_sinks_faster(tmp_path):
     depths = {}
     for rho in (2000.0, 3000.0):
@@ -111,6 +112,7 @@ DBC_GAP = pytest.mark.xfail(strict=True, reason=(
 BOUNDARIES = [pytest.param("dbc", marks=DBC_GAP), "mdbc"]
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("boundary", BOUNDARIES)
 def test_grain_of_fluid_density_stays_put(tmp_path, boundary):
     """A neutrally buoyant sphere in still water: its speed must stay a small fraction of the
@@ -128,6 +130,7 @@ UNWETTED_CONTACT = pytest.mark.xfail(strict=True, reason=(
     "tank (docs/validation/coupling/README.md)"))
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("boundary", [pytest.param("dbc", marks=DBC_GAP), pytest.param("mdbc", marks=UNWETTED_CONTACT)])
 def test_pressed_grain_feels_weight_minus_buoyancy(tmp_path, boundary):
     """A sphere resting on the floor of still water: floor reaction = (m − ρ_f V) g within 5 %."""
@@ -159,6 +162,7 @@ def unwetted_gap(missing, R, H):
     return brentq(lambda gap: floor_patch_force(gap, R, H) - missing, 0.0, R)
 
 
+@pytest.mark.slow
 def test_grain_on_the_floor_misses_the_pressure_of_one_patch_at_any_depth(tmp_path):
     """What the pressed sphere misses, checked against hydrostatics: no fluid fits where the
     sphere is closer to the floor than about dp, so the sphere held touching the floor misses,
@@ -205,6 +209,7 @@ def test_held_grain_feels_archimedes_and_its_weight_rests_on_the_contact(tmp_pat
     assert rho_s * V * 9.81 - load[2] == pytest.approx((rho_s - 1000.0) * V * 9.81, rel=0.01)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("boundary", ["dbc", "mdbc"])
 def test_floating_box_draft(tmp_path, boundary):
     """A flat box (100 × 100 × 50 mm, stable upright) of density 600 floats at draft

@@ -142,6 +142,7 @@ def test_bad_pack_input_is_one_line():
         loader.load_case("dam-break-grains", ['pack.shape="sphere"'])
 
 
+@pytest.mark.slow
 def test_study_side_by_side_equals_one_after_the_other(tmp_path):
     """`study --side-by-side` (two worker processes, serial kernels) gives the same runs as the
     packs one after the other in this process (threaded kernels), then compares: fluid and

@@ -9,6 +9,7 @@ from sphidem.grains import shapes
 from dem_helpers import read_reference
 
 
+@pytest.mark.slow
 def test_torque_free_intermediate_axis_conserves_energy_and_momentum():
     """An asymmetric grain spun about (almost) its intermediate axis tumbles (the tennis-racket
     flip) but keeps its kinetic energy and world angular momentum: 1e-4 relative, 100 turns."""

@@ -7,6 +7,8 @@ crossings of the depth); pressures are averaged over the last 0.1 s.
 import numpy as np
 import pytest
 
+pytestmark = pytest.mark.slow  # the settling runs: about 30 s
+
 from sphidem.sph import hydrostatic_case, probe_pressure
 
 RHO0 = 1000.0

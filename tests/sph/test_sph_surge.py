@@ -2,7 +2,7 @@
 
 Quasi-2D: a slab 4 dp thick between two DBC side walls (not periodic), a/dp = 12.
 Front = largest particle x + dp/2, Z = front/a, T = t √(2g/a); the experiment is the
-a = 2.25 in series (tests/sph/data, digitised from Martin & Moyce 1952 Fig. 3).
+a = 2.25 in series (src/sphidem/data/reference, digitised from Martin & Moyce 1952 Fig. 3).
 """
 
 import os
@@ -12,7 +12,7 @@ import pytest
 
 from sphidem.sph import surge_case, surge_front
 
-DATA = os.path.join(os.path.dirname(__file__), "data")
+DATA = os.path.join(os.path.dirname(__file__), "..", "..", "src", "sphidem", "data", "reference")
 A = 0.05715
 G = 9.81
 
@@ -23,6 +23,7 @@ def _reference():
     return d[:, 0], d[:, 1]
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("boundary", ["dbc"])
 def test_surge_front_follows_martin_moyce(one_thread, boundary):
     t_ref, z_ref = _reference()

@@ -3,7 +3,7 @@
     .venv/bin/python docs/validation/sph/plot_validation.py
 
 Reads the CSVs written by run_surge_hydrostatic.py and run_lobovsky.py (this folder) and the
-reference data in tests/sph/data (copied with their source headers from shared/reference).
+reference data in src/sphidem/data/reference (copied with their source headers from shared/reference).
 """
 
 import glob
@@ -16,7 +16,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 HERE = os.path.dirname(os.path.abspath(__file__))
-DATA = os.path.join(HERE, "..", "..", "..", "tests", "sph", "data")
+DATA = os.path.join(HERE, "..", "..", "..", "src", "sphidem", "data", "reference")
 
 
 def ref(name):
