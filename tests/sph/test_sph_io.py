@@ -71,11 +71,17 @@ def test_bad_input_raises_input_error():
 
 
 def test_serial_flag_reaches_the_fluid_kernels(tmp_path):
-    """`sphidem run --serial` (Run(parallel=False)) must switch the fluid to its serial twins too."""
+    """`sphidem run --serial` (Run(parallel=False)) runs the fluid's kernels on one thread."""
+    import numba
+
     from sphidem.run import simulation
-    from sphidem.sph import interaction
 
     case, source, scene, run_dir = simulation.prepare("hydrostatic", dp=0.02, out=str(tmp_path / "h"))
-    assert case.run.parallel and scene.fluid._fluid_pass is interaction.fluid_pass_parallel
+    assert case.run.parallel and scene.fluid.params.parallel
     run = simulation.Run(case, source, scene, run_dir, parallel=False)
-    assert run.fluid._fluid_pass is interaction.fluid_pass_serial and not run.fluid.params.parallel
+    assert not run.fluid.params.parallel
+    seen = []
+    kernel = run.fluid._fluid_pass
+    run.fluid._fluid_pass = lambda *a: (seen.append(numba.get_num_threads()), kernel(*a))
+    run.fluid.step()
+    assert seen == [1, 1]

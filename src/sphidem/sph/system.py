@@ -172,18 +172,16 @@ class FluidSystem:
         self.set_parallel(p.parallel)
 
     def set_parallel(self, parallel: bool):
-        """Use the prange kernels (``True``) or their serial twins (identical results)."""
+        """Run the prange kernels on numba's threads (``True``) or on one thread (identical
+        results). One thread rather than the serial twins of the kernels: LLVM may vectorise a
+        pair loop differently inside a prange loop and inside a range loop (the pairs summed in
+        another grouping), so the twins agree only to round-off, while one compiled loop gives
+        bitwise the same state on any number of threads (each particle gathers its own sums)."""
         self.params.parallel = bool(parallel)
-        if parallel:
-            self._fluid_pass = inter.fluid_pass_parallel
-            self._pressure = inter.pressure_parallel
-            self._mdbc = bnd.mdbc_state_parallel
-            self._bpass = bnd.boundary_pass_parallel
-        else:
-            self._fluid_pass = inter.fluid_pass_serial
-            self._pressure = inter.pressure_serial
-            self._mdbc = bnd.mdbc_state_serial
-            self._bpass = bnd.boundary_pass_serial
+        self._fluid_pass = inter.fluid_pass_parallel
+        self._pressure = inter.pressure_parallel
+        self._mdbc = bnd.mdbc_state_parallel
+        self._bpass = bnd.boundary_pass_parallel
 
     # ---------------------------------------------------------------- set-up helpers
     def _initial_bound_rho(self):
@@ -275,6 +273,17 @@ class FluidSystem:
         return out
 
     def forces(self, fx, fv, frho, brho):
+        """See :meth:`_forces`; on one thread when ``params.parallel`` is False."""
+        if self.params.parallel:
+            return self._forces(fx, fv, frho, brho)
+        threads = numba.get_num_threads()
+        numba.set_num_threads(1)
+        try:
+            return self._forces(fx, fv, frho, brho)
+        finally:
+            numba.set_num_threads(threads)
+
+    def _forces(self, fx, fv, frho, brho):
         """One interaction: returns (acc (N,3), dρ/dt (N,), boundary dρ/dt (M,), visc (N,)).
 
         With mDBC, ``brho`` is overwritten by the ghost-node densities first, and
