@@ -145,9 +145,12 @@ def test_bad_pack_input_is_one_line():
 @pytest.mark.slow
 def test_study_side_by_side_equals_one_after_the_other(tmp_path):
     """`study --side-by-side` (two worker processes, serial kernels) gives the same runs as the
-    packs one after the other in this process (threaded kernels), then compares: fluid and
-    grain positions bitwise, orientations to 1e-12 (with two threads the threaded DEM path
-    differs from the serial one in the last bits of the orientations; not traced yet)."""
+    packs one after the other in this process (threaded kernels), then compares: grain positions
+    bitwise, orientations and fluid positions to 1e-12 (m). The worker processes compile or load
+    their own kernels: on a cold numba cache they differed from this process's in the last bits
+    of the fluid positions (seen on a fresh clone, bitwise on a warm cache; the vectorised pair
+    sums may be grouped differently by another compilation), and the orientations already
+    differed in the last bits before the pair loops were vectorised (not traced yet)."""
     from sphidem.run import checkpoint
     from sphidem.study.dam_break_shapes import run_packs
 
@@ -161,6 +164,7 @@ def test_study_side_by_side_equals_one_after_the_other(tmp_path):
         sb, xb = checkpoint.load(tmp_path / "side-by-side" / shape)
         assert np.array_equal(sa.x, sb.x), shape
         assert np.abs(sa.q - sb.q).max() < 1e-12, (shape, np.abs(sa.q - sb.q).max())
-        assert np.array_equal(xa["f_fluid_x"], xb["f_fluid_x"]), shape
+        assert xa["f_fluid_x"].shape == xb["f_fluid_x"].shape, shape
+        assert np.abs(xa["f_fluid_x"] - xb["f_fluid_x"]).max() < 1e-12, shape
     head = compare(tmp_path / "side-by-side")
     assert set(head) >= {"cube", "irregular"}

@@ -36,7 +36,10 @@ def test_use_threads_picks_and_caps_the_count(monkeypatch):
         monkeypatch.setenv("SPHIDEM_THREADS", "1")
         assert use_threads(None) == 1 and use_threads(0) == 1
         monkeypatch.delenv("SPHIDEM_THREADS")
-        assert use_threads(None) == pool
+        numba.set_num_threads(pool)
+        assert use_threads(None) == pool  # nothing asked: numba's count is left as it is
+        numba.set_num_threads(1)
+        assert use_threads(0) == 1 and numba.get_num_threads() == 1
     finally:
         numba.set_num_threads(before)
 

@@ -18,14 +18,22 @@ INDEX = np.int64
 FASTMATH = {"nsz", "arcp", "contract", "afn", "reassoc"}
 """Restricted fastmath set: no ``nnan``/``ninf``, so NaN checks keep working."""
 
-JIT = dict(cache=True, fastmath=FASTMATH, nogil=True, error_model="numpy")
-"""Options for scalar and serial kernels (``numba.njit(**JIT)``). ``error_model="numpy"``: a
-float division by zero gives ±inf/NaN (caught by the NaN guards) instead of raising; the
-check Python's model puts before every division is a branch that keeps LLVM from vectorising
-the pair loops (measured: the fluid pass ran 1.8× faster without it, docs/performance.md)."""
+JIT = dict(cache=True, fastmath=FASTMATH, nogil=True)
+"""Options for scalar and serial kernels (``numba.njit(**JIT)``)."""
 
 JIT_PARALLEL = dict(JIT, parallel=True)
 """Options for the ``prange`` loops."""
+
+JIT_PAIRS = dict(JIT, error_model="numpy")
+"""Options for the SPH pair loops and the laws they inline: with ``error_model="numpy"`` a float
+division by zero gives ±inf/NaN (caught by the NaN guards) instead of raising; the check
+Python's model puts before every division is a branch that keeps LLVM from vectorising the
+loops (the fluid pass ran 1.8× faster without it, docs/performance.md). Kept to these loops:
+elsewhere (the DEM) a vectorised serial twin could sum in another order than its prange twin,
+and their bitwise equality is tested."""
+
+JIT_PAIRS_PARALLEL = dict(JIT_PAIRS, parallel=True)
+"""``prange`` loops of the SPH passes."""
 
 
 @intrinsic

@@ -34,13 +34,16 @@ def configure_environment() -> None:
 
 
 def use_threads(n: int | None = None) -> int:
-    """Run the parallel kernels on ``n`` threads (None or 0: ``SPHIDEM_THREADS``, else the whole
-    pool); returns the count in use. More than the pool holds is capped at the pool's size."""
+    """Run the parallel kernels on ``n`` threads (None or 0: ``SPHIDEM_THREADS`` if set, else
+    leave numba's current count, all cores unless the caller chose otherwise); returns the
+    count in use. More than the pool holds is capped at the pool's size."""
     import numba
 
     if not n:
         env = os.environ.get(ENV_THREADS, "").strip()
-        n = int(env) if env.isdigit() and int(env) > 0 else numba.config.NUMBA_NUM_THREADS
+        if not (env.isdigit() and int(env) > 0):
+            return numba.get_num_threads()
+        n = int(env)
     n = max(1, min(int(n), numba.config.NUMBA_NUM_THREADS))
     numba.set_num_threads(n)
     return n

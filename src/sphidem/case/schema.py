@@ -40,9 +40,10 @@ class OutputSection(Section):
 
 class RunSection(Section):
     checkpoint_minutes: float = Field(10.0, gt=0, description="wall-clock minutes between checkpoints")
-    parallel: bool = Field(True, description="threaded kernels (False: the serial twins; same results)")
+    parallel: bool = Field(True, description="threaded kernels (False: one thread; the same results bitwise)")
     threads: int = Field(0, ge=0, description="threads of the parallel kernels (0: SPHIDEM_THREADS if set, else "
-                         "all cores; capped at numba's pool; `sphidem run --threads N` overrides)")
+                         "numba's count, all cores by default; capped at numba's pool; `sphidem run --threads N` "
+                         "overrides)")
     max_fluid_out_fraction: float = Field(0.01, ge=0, le=1, description="fraction of the fluid particles that may be "
                                           "excluded (left the domain, passed through a wall or left the density range) before the run stops")
     rho_out: tuple[float, float] = Field((0.7, 1.3), description="fluid particles with a density outside these "

@@ -121,29 +121,19 @@ def update_omega(q, L, inertia, omega):
         omega[g, 2] = wz
 
 
-@numba.njit(cache=True, nogil=True)
-def _rotation_matrices(q, r):
-    # no fastmath: the same roundings as the expressions written out in NumPy
-    for g in range(q.shape[0]):
-        w, x, y, z = q[g, 0], q[g, 1], q[g, 2], q[g, 3]
-        r[g, 0, 0] = 1 - 2 * (y * y + z * z)
-        r[g, 0, 1] = 2 * (x * y - w * z)
-        r[g, 0, 2] = 2 * (x * z + w * y)
-        r[g, 1, 0] = 2 * (x * y + w * z)
-        r[g, 1, 1] = 1 - 2 * (x * x + z * z)
-        r[g, 1, 2] = 2 * (y * z - w * x)
-        r[g, 2, 0] = 2 * (x * z - w * y)
-        r[g, 2, 1] = 2 * (y * z + w * x)
-        r[g, 2, 2] = 1 - 2 * (x * x + y * y)
-
-
 def rotation_matrices(q: np.ndarray) -> np.ndarray:
-    """(G, 3, 3) body→world matrices of quaternions (G, 4). One compiled loop: it runs at every
-    DEM sub-step and grain-particle placement, where 20 NumPy expressions on a few grains cost
-    more than the contacts."""
-    q = np.ascontiguousarray(q, dtype=np.float64).reshape(-1, 4)
-    r = np.empty((q.shape[0], 3, 3))
-    _rotation_matrices(q, r)
+    """(G, 3, 3) body→world matrices of quaternions (G, 4)."""
+    w, x, y, z = q[:, 0], q[:, 1], q[:, 2], q[:, 3]
+    r = np.empty((len(q), 3, 3))
+    r[:, 0, 0] = 1 - 2 * (y * y + z * z)
+    r[:, 0, 1] = 2 * (x * y - w * z)
+    r[:, 0, 2] = 2 * (x * z + w * y)
+    r[:, 1, 0] = 2 * (x * y + w * z)
+    r[:, 1, 1] = 1 - 2 * (x * x + z * z)
+    r[:, 1, 2] = 2 * (y * z - w * x)
+    r[:, 2, 0] = 2 * (x * z - w * y)
+    r[:, 2, 1] = 2 * (y * z + w * x)
+    r[:, 2, 2] = 1 - 2 * (x * x + y * y)
     return r
 
 

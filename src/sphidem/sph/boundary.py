@@ -57,7 +57,7 @@ import numba
 import numpy as np
 from numba import prange
 
-from ..precision import INDEX, JIT, JIT_PARALLEL, REAL
+from ..precision import INDEX, JIT_PAIRS, JIT_PAIRS_PARALLEL, REAL
 from .interaction import momentum_pair
 from .neighbours import REACH, block_empty, cell_range, row_window
 from .columns import position_columns
@@ -142,7 +142,7 @@ def tank_walls(size, dp, n_layers, body=FIXED_WALL):
 # 4×4 solve for mDBC (cofactors, scalars only)
 
 
-@numba.njit(**JIT)
+@numba.njit(**JIT_PAIRS)
 def solve4(a00, a01, a02, a03, a10, a11, a12, a13, a20, a21, a22, a23, a30, a31, a32, a33,
            b0, b1, b2, b3):
     """Solve A x = b for a 4×4 A by cofactors; returns (det, x0, x1, x2, x3).
@@ -180,7 +180,7 @@ def solve4(a00, a01, a02, a03, a10, a11, a12, a13, a20, a21, a22, a23, a30, a31,
 # mDBC density at the boundary particles
 
 
-@numba.njit(**JIT)
+@numba.njit(**JIT_PAIRS)
 def _mdbc_body(b, bx, bghost, fcol, fmass, origin, inv_cell, dims, f_start,
                h, a_d, rho0, det_limit, gx, gy, gz, c0, brho, bwet):
     fx = fcol[0]
@@ -271,7 +271,7 @@ def _mdbc_body(b, bx, bghost, fcol, fmass, origin, inv_cell, dims, f_start,
     brho[b] = max(rho, rho0)
 
 
-@numba.njit(**JIT_PARALLEL)
+@numba.njit(**JIT_PAIRS_PARALLEL)
 def mdbc_state_parallel(bx, bghost, fcol, fmass, origin, inv_cell, dims, f_start,
                         h, a_d, rho0, det_limit, gx, gy, gz, c0, brho, bwet):
     """mDBC density ``brho`` and wet flag ``bwet`` (1 wet, 0 dry) of every boundary particle.
@@ -286,7 +286,7 @@ def mdbc_state_parallel(bx, bghost, fcol, fmass, origin, inv_cell, dims, f_start
                    h, a_d, rho0, det_limit, gx, gy, gz, c0, brho, bwet)
 
 
-@numba.njit(**JIT)
+@numba.njit(**JIT_PAIRS)
 def mdbc_state_serial(bx, bghost, fcol, fmass, origin, inv_cell, dims, f_start,
                       h, a_d, rho0, det_limit, gx, gy, gz, c0, brho, bwet):
     """Serial twin of :func:`mdbc_state_parallel`."""
@@ -316,7 +316,7 @@ def mdbc_density_serial(bx, bghost, fx, frho, fmass, origin, inv_cell, dims, f_s
 # fluid → boundary: continuity (DBC) and the acceleration each boundary particle receives
 
 
-@numba.njit(**JIT)
+@numba.njit(**JIT_PAIRS)
 def _boundary_body(b, with_acc, bx, bv, brho, bp, bwet, p_wet, fcol, fmass,
                    origin, inv_cell, dims, f_start, h, a_d, eta2, alpha, c0, nu,
                    bacc, bdrho):
@@ -395,7 +395,7 @@ def _boundary_body(b, with_acc, bx, bv, brho, bp, bwet, p_wet, fcol, fmass,
     bdrho[b] = rhob * cont
 
 
-@numba.njit(**JIT_PARALLEL)
+@numba.njit(**JIT_PAIRS_PARALLEL)
 def boundary_pass_parallel(targets, with_acc, bx, bv, brho, bp, bwet, p_wet, fcol, fmass,
                            origin, inv_cell, dims, f_start, h, a_d, eta2, alpha, c0, nu,
                            bacc, bdrho):
@@ -407,7 +407,7 @@ def boundary_pass_parallel(targets, with_acc, bx, bv, brho, bp, bwet, p_wet, fco
                        bacc, bdrho)
 
 
-@numba.njit(**JIT)
+@numba.njit(**JIT_PAIRS)
 def boundary_pass_serial(targets, with_acc, bx, bv, brho, bp, bwet, p_wet, fcol, fmass,
                          origin, inv_cell, dims, f_start, h, a_d, eta2, alpha, c0, nu,
                          bacc, bdrho):
@@ -424,7 +424,7 @@ def boundary_pass_serial(targets, with_acc, bx, bv, brho, bp, bwet, p_wet, fcol,
 _CHUNKS = 64
 
 
-@numba.njit(**JIT_PARALLEL)
+@numba.njit(**JIT_PAIRS_PARALLEL)
 def _force_torque_chunks(bx, bacc, bmass, body, centres, buf):
     n = bx.shape[0]
     nchunk = buf.shape[0]

@@ -29,12 +29,12 @@ import math
 import numba
 from numba import prange
 
-from ..precision import JIT, JIT_PARALLEL, bits_float, float_bits
+from ..precision import JIT_PAIRS, JIT_PAIRS_PARALLEL, bits_float, float_bits
 from .neighbours import REACH, cell_range, row_window
 from .kernel import wendland_f, wendland_f_near
 
 
-@numba.njit(**JIT)
+@numba.njit(**JIT_PAIRS)
 def artificial_viscosity(dot_rr2, h, alpha, c0, inv_rho_sum):
     """Monaghan's Π_ab = −α c0 μ_ab/ρ̄_ab with μ_ab = h v_ab·r_ab/(r²+η²), ρ̄_ab = (ρ_a + ρ_b)/2;
     0 when separating.
@@ -46,7 +46,7 @@ def artificial_viscosity(dot_rr2, h, alpha, c0, inv_rho_sum):
     return -2.0 * alpha * c0 * h * min(dot_rr2, 0.0) * inv_rho_sum
 
 
-@numba.njit(**JIT)
+@numba.njit(**JIT_PAIRS)
 def momentum_pair(p_a, p_b, inv_a, inv_b, wet, dot_rr2, inv_sum, fr, r2, inv_e, mass, h, alpha, c0, nu):
     """The pair's share of dv_a/dt (eqs. 5-6), as (s, λ): s r_ab + λ v_ab (m/s²).
 
@@ -60,7 +60,7 @@ def momentum_pair(p_a, p_b, inv_a, inv_b, wet, dot_rr2, inv_sum, fr, r2, inv_e, 
     return s, lam
 
 
-@numba.njit(**JIT)
+@numba.njit(**JIT_PAIRS)
 def hydrostatic_density_series(u, rho0):
     """ρ0[(1 + u)^{1/7} − 1] by its binomial series to u⁵ (kg/m³).
 
@@ -78,7 +78,7 @@ SERIES_LIMIT = 0.05
 """|u| below which :func:`hydrostatic_density_difference` uses the binomial series."""
 
 
-@numba.njit(**JIT)
+@numba.njit(**JIT_PAIRS)
 def hydrostatic_density_difference(dz, rho0, b, g):
     """Fourtakas' ρ^H_ab = ρ0[(1 + ρ0 g (z_a − z_b)/B)^{1/7} − 1] for dz = z_a − z_b (kg/m³).
 
@@ -92,7 +92,7 @@ def hydrostatic_density_difference(dz, rho0, b, g):
     return rho0 * ((1.0 + u) ** (1.0 / 7.0) - 1.0)
 
 
-@numba.njit(**JIT)
+@numba.njit(**JIT_PAIRS)
 def _fluid_body(k, fcol, f_order, fmass, bcol, bwet, p_wet, bmass,
                 origin, inv_cell, dims, f_start, b_start,
                 h, a_d, eta2, alpha, c0, nu, delta, rho0, b_tait, gx, gy, gz,
@@ -213,7 +213,7 @@ def _fluid_body(k, fcol, f_order, fmass, bcol, bwet, p_wet, bmass,
     visc[i] = bits_float(vbits)
 
 
-@numba.njit(**JIT_PARALLEL)
+@numba.njit(**JIT_PAIRS_PARALLEL)
 def fluid_pass_parallel(fcol, f_order, fmass, bcol, bwet, p_wet, bmass,
                         origin, inv_cell, dims, f_start, b_start,
                         h, a_d, eta2, alpha, c0, nu, delta, rho0, b_tait, gx, gy, gz,
@@ -231,7 +231,7 @@ def fluid_pass_parallel(fcol, f_order, fmass, bcol, bwet, p_wet, bmass,
                     acc, drho, visc)
 
 
-@numba.njit(**JIT)
+@numba.njit(**JIT_PAIRS)
 def fluid_pass_serial(fcol, f_order, fmass, bcol, bwet, p_wet, bmass,
                       origin, inv_cell, dims, f_start, b_start,
                       h, a_d, eta2, alpha, c0, nu, delta, rho0, b_tait, gx, gy, gz,
@@ -244,21 +244,21 @@ def fluid_pass_serial(fcol, f_order, fmass, bcol, bwet, p_wet, bmass,
                     acc, drho, visc)
 
 
-@numba.njit(**JIT)
+@numba.njit(**JIT_PAIRS)
 def _pressure_body(i, rho, rho0, b, p_min, out):
     t = rho[i] / rho0
     t2 = t * t
     out[i] = max(b * (t2 * t2 * t2 * t - 1.0), p_min)
 
 
-@numba.njit(**JIT_PARALLEL)
+@numba.njit(**JIT_PAIRS_PARALLEL)
 def pressure_parallel(rho, rho0, b, p_min, out):
     """Tait pressure of every particle, P = max(B[(ρ/ρ0)^7 − 1], p_min) (p_min = −∞: no floor)."""
     for i in prange(rho.shape[0]):
         _pressure_body(i, rho, rho0, b, p_min, out)
 
 
-@numba.njit(**JIT)
+@numba.njit(**JIT_PAIRS)
 def pressure_serial(rho, rho0, b, p_min, out):
     """Serial twin of :func:`pressure_parallel`."""
     for i in range(rho.shape[0]):

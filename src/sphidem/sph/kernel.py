@@ -11,16 +11,16 @@ import math
 
 import numba
 
-from ..precision import JIT
+from ..precision import JIT_PAIRS
 
 
-@numba.njit(**JIT)
+@numba.njit(**JIT_PAIRS)
 def wendland_alpha_d(h):
     """Normalisation a_D = 21/(16 π h³) of the 3D Wendland C2 kernel (1/m³); h in m."""
     return 21.0 / (16.0 * math.pi * h * h * h)
 
 
-@numba.njit(**JIT)
+@numba.njit(**JIT_PAIRS)
 def wendland_w(r, h, a_d):
     """Kernel value W(r) = a_D (1 − q/2)^4 (2q + 1) for q = r/h < 2, else 0 (1/m³)."""
     q = r / h
@@ -31,7 +31,7 @@ def wendland_w(r, h, a_d):
     return a_d * t2 * t2 * (2.0 * q + 1.0)
 
 
-@numba.njit(**JIT)
+@numba.njit(**JIT_PAIRS)
 def wendland_f(r, h, a_d):
     """Gradient factor F(r) = −5 a_D (1 − q/2)^3 / h², so that ∇_a W_ab = F r_ab (1/m⁵)."""
     q = r / h
@@ -41,7 +41,7 @@ def wendland_f(r, h, a_d):
     return -5.0 * a_d * t * t * t / (h * h)
 
 
-@numba.njit(**JIT)
+@numba.njit(**JIT_PAIRS)
 def wendland_f_near(r2, inv_h, f_coef):
     """F(r) of :func:`wendland_f` for a pair known to be within 2h, from r² and the constants
     1/h and f_coef = −5 a_D/h² (no branch and no division: the form the vectorised pair loops
