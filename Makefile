@@ -6,13 +6,10 @@ STAMP  := $(VENV)/.installed
 
 .PHONY: demo test test-fast bench clean
 
-# The last step compiles the kernels of the demo into numba's cache (about 30 s), so that the
-# first run starts at once.
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
 	$(BIN)/pip install --quiet --upgrade pip
 	$(BIN)/pip install --quiet -e '.[test]'
-	rm -rf $(VENV)/warmup && $(BIN)/sphidem run demo --t-end 0.002 --out $(VENV)/warmup > /dev/null && rm -rf $(VENV)/warmup
 	touch $(STAMP)
 
 demo: $(STAMP)
