@@ -42,18 +42,6 @@ def check_state(state, solver, case) -> None:
                           "is too large or the stiffness too low for these speeds")
 
 
-def through_walls(x, size, open_top: bool, dp: float) -> np.ndarray:
-    """Mask of the points that passed through a tank wall: more than dp/2 behind a wall's
-    surface (the walls are the planes 0 and ``size`` of each axis), i.e. beyond the first
-    layer of wall particles, where a fluid particle has no physical place."""
-    tol = 0.5 * dp
-    size = np.asarray(size, float)
-    out = np.any(x < -tol, axis=1) | np.any(x[:, :2] > size[:2] + tol, axis=1)
-    if not open_top:
-        out |= x[:, 2] > size[2] + tol
-    return out
-
-
 @numba.njit(**JIT)
 def _fluid_outliers(x, rho, lo, hi, size, open_top, tol, rho_lo, rho_hi, out, dense):
     """One pass over the fluid: ``out`` (left the domain [lo, hi] or more than ``tol`` behind a
@@ -71,6 +59,18 @@ def _fluid_outliers(x, rho, lo, hi, size, open_top, tol, rho_lo, rho_hi, out, de
         dense[i] = d
         n += o or d
     return n
+
+
+def through_walls(x, size, open_top: bool, dp: float) -> np.ndarray:
+    """Mask of the points that passed through a tank wall: more than dp/2 behind a wall's
+    surface (the walls are the planes 0 and ``size`` of each axis), i.e. beyond the first
+    layer of wall particles, where a fluid particle has no physical place."""
+    x = np.ascontiguousarray(x, float)
+    out, dense = np.empty(len(x), np.bool_), np.empty(len(x), np.bool_)
+    inf = np.full(3, np.inf)
+    _fluid_outliers(x, np.zeros(len(x)), -inf, inf, np.asarray(size, float), bool(open_top), 0.5 * dp,
+                    -np.inf, np.inf, out, dense)
+    return out
 
 
 def check_fluid(fluid, case) -> np.ndarray:

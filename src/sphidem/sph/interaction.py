@@ -74,24 +74,6 @@ def hydrostatic_density_series(u, rho0):
         -65.0 / 2401.0 + u * (351.0 / 16807.0)))))
 
 
-SERIES_LIMIT = 0.05
-"""|u| below which :func:`hydrostatic_density_difference` uses the binomial series."""
-
-
-@numba.njit(**JIT_PAIRS)
-def hydrostatic_density_difference(dz, rho0, b, g):
-    """Fourtakas' ρ^H_ab = ρ0[(1 + ρ0 g (z_a − z_b)/B)^{1/7} − 1] for dz = z_a − z_b (kg/m³).
-
-    For |u| = |ρ0 g dz/B| < 0.05 (always, for pairs within 2h unless h is comparable to the
-    water depth: u ≤ 7·2h·g/c0²) the binomial series to u⁵ is used, whose truncation error
-    is below 4e-10·ρ0; a pow per pair would cost a third of the fluid pass.
-    """
-    u = rho0 * g * dz / b
-    if abs(u) < SERIES_LIMIT:
-        return hydrostatic_density_series(u, rho0)
-    return rho0 * ((1.0 + u) ** (1.0 / 7.0) - 1.0)
-
-
 @numba.njit(**JIT_PAIRS)
 def _fluid_body(k, fcol, f_order, fmass, bcol, bwet, p_wet, bmass,
                 origin, inv_cell, dims, f_start, b_start,

@@ -216,7 +216,8 @@ class FluidSystem:
         walls = self.bound.body < 0
         acc = ~walls | self.params.wall_loads
         self._acc_targets = np.nonzero(acc)[0].astype(INDEX)
-        self._rate_targets = np.nonzero(~acc if self.params.boundary == "dbc" else np.zeros_like(acc))[0].astype(INDEX)
+        self._rate_targets = (np.nonzero(~acc)[0].astype(INDEX) if self.params.boundary == "dbc"
+                              else np.zeros(0, INDEX))
 
     def add_boundary_particles(self, particles, rho=None):
         """Append boundary particles (e.g. a grain's shell); ρ0 unless ``rho`` is given."""
