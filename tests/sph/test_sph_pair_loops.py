@@ -20,8 +20,10 @@ from sphidem.sph.columns import pack_columns
 from sphidem.sph.eos import sound_speed, tait_b
 from sphidem.sph.kernel import wendland_alpha_d, wendland_f
 from sphidem.sph.neighbours import CellGrid, build_cell_list
+from sphidem.sph.chunks import ChunkBuffers, wall_rates
 
 import numba
+import pytest
 
 DP, HDP, RHO0, NU, ALPHA, DELTA = 0.01, 2.0, 1000.0, 1e-6, 0.01, 0.1
 G = np.array([0.0, 0.0, -9.81])
@@ -105,9 +107,12 @@ def test_fluid_and_boundary_passes_match_brute_force():
     n, m = len(fx), len(bx)
     acc, drho, visc = np.empty((n, 3)), np.empty(n), np.empty(n)
     mass = RHO0 * DP ** 3
-    inter.fluid_pass_serial(fcol, f_order, mass, bcol, np.ones(m), -math.inf, mass, grid.origin, grid.inv_cell,
-                            grid.dims, f_start, b_start, h, a_d, 0.01 * h * h, ALPHA, c0, NU, DELTA, RHO0, b,
-                            *G, acc, drho, visc)
+    layout, bsum = ChunkBuffers().layout(fcol, grid, b_start, True, count=8)  # several windows to sum
+    inter.fluid_pass_serial(layout, bsum, fcol, f_order, mass, bcol, np.ones(m), -math.inf, mass,
+                            grid.origin, grid.inv_cell, grid.dims, f_start, b_start, h, a_d, 0.01 * h * h,
+                            ALPHA, c0, NU, DELTA, RHO0, b, *G, acc, drho, visc)
+    bdrho = np.full(m, 7.0)
+    wall_rates(layout, bsum, b_order, brho, bdrho)
     ref_acc, ref_drho, ref_visc = _brute(fx, fv, frho, bx, bv, brho, h, c0, b)
     scale_a = np.abs(ref_acc - G).max()
     np.testing.assert_allclose(acc, ref_acc, rtol=0, atol=1e-9 * scale_a)
@@ -115,23 +120,68 @@ def test_fluid_and_boundary_passes_match_brute_force():
     # a max of per-pair values, each rounded once differently (a reciprocal times a product)
     np.testing.assert_allclose(visc, ref_visc, rtol=1e-14, atol=0)
     assert visc.max() > 0
-    # the boundary pass: the fluid's pull on each wall particle, with and without the
-    # acceleration, against the same pairs seen from the wall
-    bacc, bdrho = np.full((m, 3), 7.0), np.full(m, 7.0)
-    bnd.boundary_pass_serial(np.arange(m), True, bx, bv, brho, pb, np.ones(m), -math.inf, fcol, mass,
+    # the DBC wall rate handed from the fluid pass: dρ_b/dt = ρ_b Σ_f (m/ρ_f) v_bf·∇_bW_bf
+    ref_bdrho = np.zeros(m)
+    for k in range(m):
+        d = bx[k] - fx
+        r2 = np.einsum("ij,ij->i", d, d)
+        sel = r2 < 4 * h * h
+        fr = np.array([wendland_f(math.sqrt(q), h, a_d) for q in r2[sel]])
+        dot = np.einsum("ij,ij->i", bv[k] - fv[sel], d[sel])
+        ref_bdrho[k] = brho[k] * np.sum(mass / frho[sel] * dot * fr)
+    np.testing.assert_allclose(bdrho, ref_bdrho, rtol=0, atol=1e-9 * np.abs(ref_bdrho).max())
+    assert (np.abs(ref_bdrho) > 0).sum() > 100 and np.all(bdrho[ref_bdrho == 0] == 0)
+    # the boundary pass: the fluid's pull on each wall particle
+    bacc = np.full((m, 3), 7.0)
+    bnd.boundary_pass_serial(np.arange(m), bx, bv, brho, pb, np.ones(m), -math.inf, fcol, mass,
                              grid.origin, grid.inv_cell, grid.dims, f_start, h, a_d, 0.01 * h * h, ALPHA,
-                             c0, NU, bacc, bdrho)
+                             c0, NU, bacc)
     # action = reaction pair by pair: Σ_b m a_b (walls) = −Σ_f m (a_f − g) from the walls
     acc_w, _, _ = _brute(fx, fv, frho, bx, bv, brho, h, c0, b)
     acc_f, _, _ = _brute(fx, fv, frho, bx[:0], bv[:0], brho[:0], h, c0, b)
     wall_on_fluid = mass * (acc_w - acc_f).sum(axis=0)
     np.testing.assert_allclose(mass * bacc.sum(axis=0), -wall_on_fluid, atol=1e-9 * np.abs(wall_on_fluid).max())
-    rates = np.full(m, 7.0)
-    zero_acc = np.full((m, 3), 7.0)
-    bnd.boundary_pass_serial(np.arange(m), False, bx, bv, brho, pb, np.ones(m), -math.inf, fcol, mass,
+    # only the targets are written
+    some = np.arange(0, m, 3)
+    part = np.full((m, 3), 7.0)
+    bnd.boundary_pass_serial(some, bx, bv, brho, pb, np.ones(m), -math.inf, fcol, mass,
                              grid.origin, grid.inv_cell, grid.dims, f_start, h, a_d, 0.01 * h * h, ALPHA,
-                             c0, NU, zero_acc, rates)
-    # the same sums, vectorised in another grouping
-    np.testing.assert_allclose(rates, bdrho, rtol=0, atol=1e-12 * np.abs(bdrho).max())
-    assert np.all(zero_acc == 0.0)
-    assert np.abs(bdrho).max() > 0
+                             c0, NU, part)
+    np.testing.assert_array_equal(part[some], bacc[some])
+    assert np.all(np.delete(part, some, axis=0) == 7.0)
+
+
+def test_pass_is_the_same_bits_on_any_number_of_threads():
+    """The walls' continuity terms land in fixed chunks' windows summed in chunk order: the
+    parallel pass on one thread and on all give the same bits (fluid and wall rates)."""
+    fx, fv, frho, bx, bv, brho = _scene()
+    h = HDP * DP
+    c0 = sound_speed(20.0, 9.81, 0.06)
+    b = tait_b(c0, RHO0)
+    grid = CellGrid.covering(np.array([-0.05, -0.05, -0.05]), np.array([0.15, 0.13, 0.15]), 2 * h)
+    f_start, f_order = build_cell_list(fx, grid)
+    b_start, b_order = build_cell_list(bx, grid)
+    pf, pb = b * ((frho / RHO0) ** 7 - 1.0), b * ((brho / RHO0) ** 7 - 1.0)
+    fcol = pack_columns(fx, fv, frho, pf, f_order)
+    bcol = pack_columns(bx, bv, brho, pb, b_order)
+    n, m = len(fx), len(bx)
+    mass = RHO0 * DP ** 3
+    outs = []
+    threads = numba.config.NUMBA_NUM_THREADS
+    if threads < 2:
+        pytest.skip("one thread in numba's pool: nothing to compare")
+    for nt in (1, threads):
+        layout, bsum = ChunkBuffers().layout(fcol, grid, b_start, True, count=8)
+        acc, drho, visc, bdrho = np.empty((n, 3)), np.empty(n), np.empty(n), np.empty(m)
+        numba.set_num_threads(nt)
+        try:
+            inter.fluid_pass_parallel(layout, bsum, fcol, f_order, mass, bcol, np.ones(m), -math.inf, mass,
+                                      grid.origin, grid.inv_cell, grid.dims, f_start, b_start, h,
+                                      wendland_alpha_d(h), 0.01 * h * h, ALPHA, c0, NU, DELTA, RHO0, b, *G,
+                                      acc, drho, visc)
+            wall_rates(layout, bsum, b_order, brho, bdrho)
+        finally:
+            numba.set_num_threads(numba.config.NUMBA_NUM_THREADS)
+        outs.append((acc, drho, visc, bdrho))
+    for a, b_ in zip(*outs):
+        np.testing.assert_array_equal(a, b_)

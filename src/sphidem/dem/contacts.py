@@ -60,12 +60,6 @@ def node_positions(x, rot, grain_shape, grain_node_start, node_start, nodes, out
 
 
 @numba.njit(**JIT)
-def node_positions_serial(x, rot, grain_shape, grain_node_start, node_start, nodes, out):
-    for g in range(x.shape[0]):
-        _node_positions_body(g, x, rot, grain_shape, grain_node_start, node_start, nodes, out)
-
-
-@numba.njit(**JIT)
 def _node_k(kn, area, per_area):
     return kn * area if per_area else kn
 
@@ -269,18 +263,6 @@ def pair_forces(pairs, hist_start, x, v, omega, rot, mass, radius, grain_shape, 
 
 
 @numba.njit(**JIT)
-def pair_forces_serial(pairs, hist_start, x, v, omega, rot, mass, radius, grain_shape, grain_node_start,
-                       node_start, node_area, node_world, phi_flat, phi_start, phi_dims, phi_origin, phi_inv_h,
-                       tmp_delta, tmp_n, hist_ft, kn, kt, per_area, zeta_table, mu, dt,
-                       out_force_j, out_torque_i, out_torque_j, out_max_overlap, out_nodes):
-    for p in range(pairs.shape[0]):
-        _pair_body(p, pairs, hist_start, x, v, omega, rot, mass, radius, grain_shape, grain_node_start,
-                   node_start, node_area, node_world, phi_flat, phi_start, phi_dims, phi_origin, phi_inv_h,
-                   tmp_delta, tmp_n, hist_ft, kn, kt, per_area, zeta_table, mu, dt,
-                   out_force_j, out_torque_i, out_torque_j, out_max_overlap, out_nodes)
-
-
-@numba.njit(**JIT)
 def _wall_body(g, x, v, omega, mass, grain_shape, grain_node_start, node_start, node_area, node_world,
                wall_point, wall_normal, wall_ft, kn, kt, per_area, zeta_table, mu, dt, fixed,
                out_force, out_torque, out_max_overlap):
@@ -361,16 +343,6 @@ def wall_forces(x, v, omega, mass, grain_shape, grain_node_start, node_start, no
 
 
 @numba.njit(**JIT)
-def wall_forces_serial(x, v, omega, mass, grain_shape, grain_node_start, node_start, node_area, node_world,
-                       wall_point, wall_normal, wall_ft, kn, kt, per_area, zeta_table, mu, dt, fixed,
-                       out_force, out_torque, out_max_overlap):
-    for g in range(x.shape[0]):
-        _wall_body(g, x, v, omega, mass, grain_shape, grain_node_start, node_start, node_area, node_world,
-                   wall_point, wall_normal, wall_ft, kn, kt, per_area, zeta_table, mu, dt, fixed,
-                   out_force, out_torque, out_max_overlap)
-
-
-@numba.njit(**JIT)
 def _gather_body(g, pairs, by_i_start, by_j_start, by_j, pair_force_j, pair_torque_i, pair_torque_j,
            wall_force, wall_torque, out_force, out_torque):
         fx = wall_force[g, 0]
@@ -407,14 +379,6 @@ def gather(pairs, by_i_start, by_j_start, by_j, pair_force_j, pair_torque_i, pai
            wall_force, wall_torque, out_force, out_torque):
     """Sum pair and wall loads per grain in a fixed order (deterministic, race-free)."""
     for g in numba.prange(out_force.shape[0]):
-        _gather_body(g, pairs, by_i_start, by_j_start, by_j, pair_force_j, pair_torque_i, pair_torque_j,
-           wall_force, wall_torque, out_force, out_torque)
-
-
-@numba.njit(**JIT)
-def gather_serial(pairs, by_i_start, by_j_start, by_j, pair_force_j, pair_torque_i, pair_torque_j,
-           wall_force, wall_torque, out_force, out_torque):
-    for g in range(out_force.shape[0]):
         _gather_body(g, pairs, by_i_start, by_j_start, by_j, pair_force_j, pair_torque_i, pair_torque_j,
            wall_force, wall_torque, out_force, out_torque)
 

@@ -105,12 +105,6 @@ def integrate(x, v, q, L, omega, force, torque, mass, inertia, fixed, dt):
         _integrate_body(g, x, v, q, L, omega, force, torque, mass, inertia, fixed, dt)
 
 
-@numba.njit(**JIT)
-def integrate_serial(x, v, q, L, omega, force, torque, mass, inertia, fixed, dt):
-    for g in range(x.shape[0]):
-        _integrate_body(g, x, v, q, L, omega, force, torque, mass, inertia, fixed, dt)
-
-
 @numba.njit(**JIT_PARALLEL)
 def update_omega(q, L, inertia, omega):
     """ω from q and L for every grain."""

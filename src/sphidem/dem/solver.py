@@ -9,13 +9,14 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
+import numba
 import numpy as np
 
 from ..precision import REAL
 from . import broad_phase, contacts
 from .restitution import zeta_table
 from .model import DemModel
-from .rigid_motion import angular_momentum, integrate, integrate_serial, rotation_matrices, update_omega
+from .rigid_motion import angular_momentum, integrate, rotation_matrices, update_omega
 from .timestep import stable_dt
 
 
@@ -74,14 +75,19 @@ class StepReport:
 
 
 PARALLEL_MIN_GRAINS = 32
-"""Below this many grains the serial kernels run (thread start-up would dominate)."""
+"""Below this many grains the kernels run on one thread (waking threads would dominate)."""
 
 
 class DemSolver:
     """Steps a :class:`DemState` of a :class:`DemModel`.
 
-    ``parallel``: True/False forces the threaded or the serial kernels (they give identical
-    results); None picks threads from :data:`PARALLEL_MIN_GRAINS` grains up.
+    ``parallel``: True/False runs the kernels on numba's threads or on one; None picks threads
+    from :data:`PARALLEL_MIN_GRAINS` grains up. One thread runs the same compiled prange
+    kernels, not serial twins: two separately compiled loops may round differently (LLVM
+    contracts and vectorises each on its own, and a callee loaded from numba's cache is not
+    inlined like a fresh one), while one kernel gives the same bits on any number of threads.
+    For six grains the prange kernels on one thread took 15 % longer than serial loops
+    (17 µs per step), a few per mille of a coupled step.
     """
 
     def __init__(self, model: DemModel, parallel: bool | None = None):
@@ -89,12 +95,11 @@ class DemSolver:
         if parallel is None:
             parallel = model.n_grains >= PARALLEL_MIN_GRAINS
         self.parallel = bool(parallel)
-        k = "" if parallel else "_serial"
-        self._node_positions = getattr(contacts, "node_positions" + k)
-        self._pair_forces = getattr(contacts, "pair_forces" + k)
-        self._wall_forces = getattr(contacts, "wall_forces" + k)
-        self._gather = getattr(contacts, "gather" + k)
-        self._integrate = integrate if parallel else integrate_serial
+        self._node_positions = contacts.node_positions
+        self._pair_forces = contacts.pair_forces
+        self._wall_forces = contacts.wall_forces
+        self._gather = contacts.gather
+        self._integrate = integrate
         p = model.params
         self.dt = float(p.dt) if p.dt is not None else stable_dt(model)
         self.zeta_table = zeta_table(p.restitution)
@@ -111,6 +116,16 @@ class DemSolver:
 
     def step(self, state: DemState, dt: float | None = None, external_force=None, external_torque=None) -> DemState:
         """Advance ``state`` in place by one step of ``dt`` (default: the solver's) and return it."""
+        if self.parallel:
+            return self._step(state, dt, external_force, external_torque)
+        threads = numba.get_num_threads()
+        numba.set_num_threads(1)
+        try:
+            return self._step(state, dt, external_force, external_torque)
+        finally:
+            numba.set_num_threads(threads)
+
+    def _step(self, state, dt, external_force, external_torque):
         m = self.model
         p = m.params
         dt = self.dt if dt is None else float(dt)

@@ -313,13 +313,12 @@ def mdbc_density_serial(bx, bghost, fx, frho, fmass, origin, inv_cell, dims, f_s
 
 
 # --------------------------------------------------------------------------------------------
-# fluid → boundary: continuity (DBC) and the acceleration each boundary particle receives
+# fluid → boundary: the acceleration each boundary particle receives
 
 
 @numba.njit(**JIT_PAIRS)
-def _boundary_body(b, with_acc, bx, bv, brho, bp, bwet, p_wet, fcol, fmass,
-                   origin, inv_cell, dims, f_start, h, a_d, eta2, alpha, c0, nu,
-                   bacc, bdrho):
+def _boundary_body(b, bx, bv, brho, bp, bwet, p_wet, fcol, fmass,
+                   origin, inv_cell, dims, f_start, h, a_d, eta2, alpha, c0, nu, bacc):
     fx = fcol[0]
     fy = fcol[1]
     fz = fcol[2]
@@ -344,7 +343,6 @@ def _boundary_body(b, with_acc, bx, bv, brho, bp, bwet, p_wet, fcol, fmass,
     ax = 0.0
     ay = 0.0
     az = 0.0
-    cont = 0.0
     cx = min(max(int((xb - origin[0]) * inv_cell), 0), dims[0] - 1)
     cy = min(max(int((yb - origin[1]) * inv_cell), 0), dims[1] - 1)
     cz = min(max(int((zb - origin[2]) * inv_cell), 0), dims[2] - 1)
@@ -352,13 +350,12 @@ def _boundary_body(b, with_acc, bx, bv, brho, bp, bwet, p_wet, fcol, fmass,
         bacc[b, 0] = 0.0
         bacc[b, 1] = 0.0
         bacc[b, 2] = 0.0
-        bdrho[b] = 0.0
         return
     for zz in range(max(cz - REACH, 0), min(cz + REACH, dims[2] - 1) + 1):
         for yy in range(max(cy - REACH, 0), min(cy + REACH, dims[1] - 1) + 1):
             base = dims[0] * (yy + dims[1] * zz)
             if f_start[base + min(cx + REACH, dims[0] - 1) + 1] == f_start[base + max(cx - REACH, 0)]:
-                continue  # no fluid in the row (most wall particles): skip the window
+                continue  # no fluid in the row: skip the window
             x0, x1 = row_window(xb, yb, zb, cx, yy, zz, origin, inv_cell, dims, r2max)
             lo, hi = cell_range(f_start, base, x0, x1)
             for j in range(lo, hi):
@@ -373,49 +370,44 @@ def _boundary_body(b, with_acc, bx, bv, brho, bp, bwet, p_wet, fcol, fmass,
                 dvz = vzb - fvz[j]
                 dot = dvx * dx + dvy * dy + dvz * dz
                 inv_j = 1.0 / rhoj
-                cont += fmass * inv_j * dot * fr
-                if with_acc:
-                    inv_e = 1.0 / (r2 + eta2)
-                    inv_sum = 1.0 / (rhob + rhoj)
-                    dot_rr2 = dot * inv_e
-                    pj = fpr[j]
-                    wet_pair = 1.0 if pj > p_wet else wet
-                    s, lam = momentum_pair(prb, pj, inv_b, inv_j, wet_pair, dot_rr2, inv_sum, fr, r2, inv_e,
-                                           fmass, h, alpha, c0, nu)
-                    ax += s * dx
-                    ay += s * dy
-                    az += s * dz
-                    if nu > 0.0:
-                        ax += lam * dvx
-                        ay += lam * dvy
-                        az += lam * dvz
+                inv_e = 1.0 / (r2 + eta2)
+                inv_sum = 1.0 / (rhob + rhoj)
+                dot_rr2 = dot * inv_e
+                pj = fpr[j]
+                wet_pair = 1.0 if pj > p_wet else wet
+                s, lam = momentum_pair(prb, pj, inv_b, inv_j, wet_pair, dot_rr2, inv_sum, fr, r2, inv_e,
+                                       fmass, h, alpha, c0, nu)
+                ax += s * dx
+                ay += s * dy
+                az += s * dz
+                if nu > 0.0:
+                    ax += lam * dvx
+                    ay += lam * dvy
+                    az += lam * dvz
     bacc[b, 0] = ax
     bacc[b, 1] = ay
     bacc[b, 2] = az
-    bdrho[b] = rhob * cont
 
 
 @numba.njit(**JIT_PAIRS_PARALLEL)
-def boundary_pass_parallel(targets, with_acc, bx, bv, brho, bp, bwet, p_wet, fcol, fmass,
-                           origin, inv_cell, dims, f_start, h, a_d, eta2, alpha, c0, nu,
-                           bacc, bdrho):
-    """DBC dρ_b/dt and, if ``with_acc``, the acceleration a_b from fluid neighbours (else 0) of
-    the boundary particles ``targets`` (the others are left as they are)."""
+def boundary_pass_parallel(targets, bx, bv, brho, bp, bwet, p_wet, fcol, fmass,
+                           origin, inv_cell, dims, f_start, h, a_d, eta2, alpha, c0, nu, bacc):
+    """The acceleration a_b that the fluid neighbours give the boundary particles ``targets``
+    (pressure and viscous terms, the reaction of the fluid pass's pairs; the others are left as
+    they are). The DBC density rate of every boundary particle comes from the fluid pass
+    (:mod:`sphidem.sph.wall_rate`)."""
     for k in prange(targets.shape[0]):
-        _boundary_body(targets[k], with_acc, bx, bv, brho, bp, bwet, p_wet, fcol, fmass,
-                       origin, inv_cell, dims, f_start, h, a_d, eta2, alpha, c0, nu,
-                       bacc, bdrho)
+        _boundary_body(targets[k], bx, bv, brho, bp, bwet, p_wet, fcol, fmass,
+                       origin, inv_cell, dims, f_start, h, a_d, eta2, alpha, c0, nu, bacc)
 
 
 @numba.njit(**JIT_PAIRS)
-def boundary_pass_serial(targets, with_acc, bx, bv, brho, bp, bwet, p_wet, fcol, fmass,
-                         origin, inv_cell, dims, f_start, h, a_d, eta2, alpha, c0, nu,
-                         bacc, bdrho):
+def boundary_pass_serial(targets, bx, bv, brho, bp, bwet, p_wet, fcol, fmass,
+                         origin, inv_cell, dims, f_start, h, a_d, eta2, alpha, c0, nu, bacc):
     """Serial twin of :func:`boundary_pass_parallel`."""
     for k in range(targets.shape[0]):
-        _boundary_body(targets[k], with_acc, bx, bv, brho, bp, bwet, p_wet, fcol, fmass,
-                       origin, inv_cell, dims, f_start, h, a_d, eta2, alpha, c0, nu,
-                       bacc, bdrho)
+        _boundary_body(targets[k], bx, bv, brho, bp, bwet, p_wet, fcol, fmass,
+                       origin, inv_cell, dims, f_start, h, a_d, eta2, alpha, c0, nu, bacc)
 
 
 # --------------------------------------------------------------------------------------------

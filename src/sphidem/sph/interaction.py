@@ -17,10 +17,12 @@ default dry test "pressure", +∞ with "hydrostatic", −∞ with "none"): then 
 neighbour counts.
 
 The density diffusion acts between fluid particles only (as DualSPHysics' Fourtakas form:
-boundary densities are not fluid densities). Each particle writes only itself (gather), so the
-parallel and the serial loop call one body and give identical results. The per-pair laws are
-scalar functions (math only) reusable by a CUDA path. The neighbours are read from columns
-in cell order (:mod:`sphidem.sph.columns`), and each cell row only over the x-cells that can
+boundary densities are not fluid densities). Each particle writes only itself (gather). With
+DBC the pass also hands each fluid–boundary pair's continuity term to the boundary particle
+(its density rate, without a gather of its own), into fixed chunks' windows summed in a fixed
+order (:mod:`sphidem.sph.chunks`): the pass gives the same bits on any number of threads. The
+per-pair laws are scalar functions (math only) reusable by a CUDA path. The neighbours are
+read from columns in cell order (:mod:`sphidem.sph.columns`), and each cell row only over the x-cells that can
 reach the kernel sphere (:func:`sphidem.sph.neighbours.row_window`).
 """
 
@@ -78,7 +80,7 @@ def hydrostatic_density_series(u, rho0):
 def _fluid_body(k, fcol, f_order, fmass, bcol, bwet, p_wet, bmass,
                 origin, inv_cell, dims, f_start, b_start,
                 h, a_d, eta2, alpha, c0, nu, delta, rho0, b_tait, gx, gy, gz,
-                acc, drho, visc):
+                acc, drho, visc, wall_rate, bsum, boff):
     # The inner loops read unit-stride columns, have no branch but selects and reduce the
     # viscous rate through float_bits: LLVM vectorises them (see sphidem.sph.columns).
     fx = fcol[0]
@@ -106,6 +108,7 @@ def _fluid_body(k, fcol, f_order, fmass, bcol, bwet, p_wet, bmass,
     rhoi = frho[k]
     pri = fpr[k]
     inv_i = 1.0 / rhoi
+    vol_i = fmass * inv_i  # m_f/ρ_f of the DBC wall's continuity term
     pressed = pri > p_wet  # every boundary neighbour acts with its pressure (see boundary.py)
     r2max = 4.0 * h * h
     gmag = math.sqrt(gx * gx + gy * gy + gz * gz)
@@ -187,6 +190,8 @@ def _fluid_body(k, fcol, f_order, fmass, bcol, bwet, p_wet, bmass,
                     ay += lam * dvy
                     az += lam * dvz
                 cont += bmass * inv_j * dot * fr
+                if wall_rate:
+                    bsum[j - boff] += vol_i * dot * fr
     i = f_order[k]
     acc[i, 0] = ax + gx
     acc[i, 1] = ay + gy
@@ -195,35 +200,56 @@ def _fluid_body(k, fcol, f_order, fmass, bcol, bwet, p_wet, bmass,
     visc[i] = bits_float(vbits)
 
 
-@numba.njit(**JIT_PAIRS_PARALLEL)
-def fluid_pass_parallel(fcol, f_order, fmass, bcol, bwet, p_wet, bmass,
-                        origin, inv_cell, dims, f_start, b_start,
-                        h, a_d, eta2, alpha, c0, nu, delta, rho0, b_tait, gx, gy, gz,
-                        acc, drho, visc):
-    """Momentum + continuity + diffusion for all fluid particles (prange gather).
-
-    ``fcol``/``bcol``: fluid and boundary columns (8, N) in cell order
-    (:mod:`sphidem.sph.columns`), ``bwet``: wet flags in the boundary columns' order; the
-    results go to particle ``f_order[k]`` of entry k.
-    """
-    for k in prange(fcol.shape[1]):
+@numba.njit(**JIT_PAIRS)
+def _fluid_chunk(c, layout, bsum, fcol, f_order, fmass, bcol, bwet, p_wet, bmass,
+                 origin, inv_cell, dims, f_start, b_start,
+                 h, a_d, eta2, alpha, c0, nu, delta, rho0, b_tait, gx, gy, gz,
+                 acc, drho, visc):
+    wall_rate = bsum.shape[0] > 0
+    lo = layout[c, 2]
+    row = bsum[layout[c, 4]:layout[c, 4] + layout[c, 3] - lo]
+    row[:] = 0.0
+    boff = numba.uint64(lo)
+    for k in range(layout[c, 0], layout[c, 1]):
         _fluid_body(k, fcol, f_order, fmass, bcol, bwet, p_wet, bmass,
                     origin, inv_cell, dims, f_start, b_start,
                     h, a_d, eta2, alpha, c0, nu, delta, rho0, b_tait, gx, gy, gz,
-                    acc, drho, visc)
+                    acc, drho, visc, wall_rate, row, boff)
+
+
+@numba.njit(**JIT_PAIRS_PARALLEL)
+def fluid_pass_parallel(layout, bsum, fcol, f_order, fmass, bcol, bwet, p_wet, bmass,
+                        origin, inv_cell, dims, f_start, b_start,
+                        h, a_d, eta2, alpha, c0, nu, delta, rho0, b_tait, gx, gy, gz,
+                        acc, drho, visc):
+    """Momentum + continuity + diffusion for all fluid particles (prange over the fixed chunks
+    of :mod:`sphidem.sph.chunks`, gather within).
+
+    ``fcol``/``bcol``: fluid and boundary columns (8, N) in cell order
+    (:mod:`sphidem.sph.columns`), ``bwet``: wet flags in the boundary columns' order; the
+    results go to particle ``f_order[k]`` of entry k. ``layout`` (C, 5) and ``bsum``: see
+    :meth:`sphidem.sph.chunks.ChunkBuffers.layout`; chunk c writes the DBC walls' sums
+    Σ (m_f/ρ_f) v·∇W into its window of ``bsum`` (empty: no wall rate, as with mDBC), which
+    :func:`sphidem.sph.chunks.wall_rates` adds up.
+    """
+    for c in prange(layout.shape[0]):
+        _fluid_chunk(c, layout, bsum, fcol, f_order, fmass, bcol, bwet, p_wet, bmass,
+                     origin, inv_cell, dims, f_start, b_start,
+                     h, a_d, eta2, alpha, c0, nu, delta, rho0, b_tait, gx, gy, gz,
+                     acc, drho, visc)
 
 
 @numba.njit(**JIT_PAIRS)
-def fluid_pass_serial(fcol, f_order, fmass, bcol, bwet, p_wet, bmass,
+def fluid_pass_serial(layout, bsum, fcol, f_order, fmass, bcol, bwet, p_wet, bmass,
                       origin, inv_cell, dims, f_start, b_start,
                       h, a_d, eta2, alpha, c0, nu, delta, rho0, b_tait, gx, gy, gz,
                       acc, drho, visc):
     """Serial twin of :func:`fluid_pass_parallel` (same body, range loop)."""
-    for k in range(fcol.shape[1]):
-        _fluid_body(k, fcol, f_order, fmass, bcol, bwet, p_wet, bmass,
-                    origin, inv_cell, dims, f_start, b_start,
-                    h, a_d, eta2, alpha, c0, nu, delta, rho0, b_tait, gx, gy, gz,
-                    acc, drho, visc)
+    for c in range(layout.shape[0]):
+        _fluid_chunk(c, layout, bsum, fcol, f_order, fmass, bcol, bwet, p_wet, bmass,
+                     origin, inv_cell, dims, f_start, b_start,
+                     h, a_d, eta2, alpha, c0, nu, delta, rho0, b_tait, gx, gy, gz,
+                     acc, drho, visc)
 
 
 @numba.njit(**JIT_PAIRS)

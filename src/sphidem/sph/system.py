@@ -24,6 +24,7 @@ from .integrator import symplectic_step
 from .kernel import wendland_alpha_d
 from .neighbours import CellGrid, build_cell_list
 from .columns import pack_columns
+from .chunks import ChunkBuffers, wall_rates
 
 BOUNDARY_CHOICES = ("dbc", "mdbc")
 
@@ -169,6 +170,7 @@ class FluidSystem:
         self._bound_list = None
         self._sort_boundary()
         self._dt_first = None
+        self._chunks = ChunkBuffers()
         self.set_parallel(p.parallel)
 
     def set_parallel(self, parallel: bool):
@@ -211,13 +213,9 @@ class FluidSystem:
         self.bound_id = self.bound_id[order]
         self._bound_list = None
         # the boundary pass: the bodies' particles need their acceleration (the fluid load),
-        # the fixed walls only with wall_loads; DBC walls need their density rate, mDBC walls
-        # take their density from the ghost nodes and need nothing
-        walls = self.bound.body < 0
-        acc = ~walls | self.params.wall_loads
+        # the fixed walls only with wall_loads (their DBC density rate comes from the fluid pass)
+        acc = (self.bound.body >= 0) | self.params.wall_loads
         self._acc_targets = np.nonzero(acc)[0].astype(INDEX)
-        self._rate_targets = (np.nonzero(~acc)[0].astype(INDEX) if self.params.boundary == "dbc"
-                              else np.zeros(0, INDEX))
 
     def add_boundary_particles(self, particles, rho=None):
         """Append boundary particles (e.g. a grain's shell); ρ0 unless ``rho`` is given."""
@@ -322,16 +320,20 @@ class FluidSystem:
         # +∞ keeps the ghost test alone, −∞ makes every wall particle act (no dry test)
         p_wet = {"pressure": p.rho0 * self.g * 2.0 * self.h, "hydrostatic": math.inf,
                  "none": -math.inf}[p.mdbc_dry]
-        self._fluid_pass(frow, f_order, self.fluid_mass, brow, np.ascontiguousarray(wet[b_order]), p_wet,
+        dbc = p.boundary == "dbc"
+        layout, bsum = self._chunks.layout(frow, g, b_start, dbc and m > 0)
+        self._fluid_pass(layout, bsum, frow, f_order, self.fluid_mass, brow,
+                         np.ascontiguousarray(wet[b_order]), p_wet,
                          self.bound_mass, g.origin, g.inv_cell, g.dims, f_start, b_start,
                          self.h, self.a_d, self.eta2, p.alpha, self.c0, p.nu,
                          p.delta, p.rho0, self.b_tait, gx, gy, gz, acc, drho, visc)
         bdrho = np.zeros(m, REAL)
-        for targets, with_acc in ((self._acc_targets, True), (self._rate_targets, False)):
-            if targets.size:
-                self._bpass(targets, with_acc, self.bound.x, self.bound.v, brho, bp, wet, p_wet, frow,
-                            self.fluid_mass, g.origin, g.inv_cell, g.dims, f_start, self.h, self.a_d,
-                            self.eta2, p.alpha, self.c0, p.nu, self.bound_acc, bdrho)
+        if dbc and m > 0:
+            wall_rates(layout, bsum, b_order, brho, bdrho)
+        if self._acc_targets.size:
+            self._bpass(self._acc_targets, self.bound.x, self.bound.v, brho, bp, wet, p_wet, frow,
+                        self.fluid_mass, g.origin, g.inv_cell, g.dims, f_start, self.h, self.a_d,
+                        self.eta2, p.alpha, self.c0, p.nu, self.bound_acc)
         return acc, drho, bdrho, visc
 
     def check_time_step(self, dt):
