@@ -61,7 +61,7 @@ from ..precision import INDEX, JIT_PAIRS, JIT_PAIRS_PARALLEL, REAL
 from .interaction import momentum_pair
 from .neighbours import REACH, block_empty, cell_range, row_window
 from .columns import position_columns
-from .kernel import wendland_f, wendland_f_near, wendland_w
+from .kernel import wendland_f_near, wendland_wf_near
 
 FIXED_WALL = -1
 """Body id of the fixed tank walls."""
@@ -191,6 +191,8 @@ def _mdbc_body(b, bx, bghost, fcol, fmass, origin, inv_cell, dims, f_start,
     gpy = bghost[b, 1]
     gpz = bghost[b, 2]
     r2max = 4.0 * h * h
+    inv_h = 1.0 / h
+    f_coef = -5.0 * a_d / (h * h)
     a00 = a01 = a02 = a03 = 0.0
     a10 = a11 = a12 = a13 = 0.0
     a20 = a21 = a22 = a23 = 0.0
@@ -216,12 +218,12 @@ def _mdbc_body(b, bx, bghost, fcol, fmass, origin, inv_cell, dims, f_start,
                 dz = fz[j] - gpz
                 r2 = dx * dx + dy * dy + dz * dz
                 near = r2 < r2max  # a select, not a branch: the loop vectorises
-                r = math.sqrt(r2)
                 rhoj = frho[j]
                 vol = fmass / rhoj if near else 0.0
-                w = wendland_w(r, h, a_d) * vol
+                wk, fk = wendland_wf_near(math.sqrt(r2), inv_h, a_d, f_coef)
+                w = wk * vol
                 # ∇_g W = F (r_g − r_j) = −F d
-                f = -wendland_f(r, h, a_d) * vol
+                f = -fk * vol
                 gwx = f * dx
                 gwy = f * dy
                 gwz = f * dz

@@ -48,3 +48,13 @@ def wendland_f_near(r2, inv_h, f_coef):
     use)."""
     t = 1.0 - 0.5 * math.sqrt(r2) * inv_h
     return f_coef * t * t * t
+
+
+@numba.njit(**JIT_PAIRS)
+def wendland_wf_near(r, inv_h, a_d, f_coef):
+    """W(r) and F(r) of :func:`wendland_w` and :func:`wendland_f` together, for a pair known to
+    be within 2h, from 1/h, a_D and f_coef = −5 a_D/h² (no branch, no division)."""
+    q = r * inv_h
+    t = 1.0 - 0.5 * q
+    t2 = t * t
+    return a_d * t2 * t2 * (2.0 * q + 1.0), f_coef * t2 * t
