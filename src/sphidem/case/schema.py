@@ -29,6 +29,8 @@ class OutputSection(Section):
     vtk: bool = Field(True, description="write VTK snapshots (.vtu + .pvd)")
     vtk_times: list[float] = Field(default_factory=list, description="write VTK only at these times, s "
                                    "(default: at every snapshot); the tables keep every snapshot")
+    leaks: bool = Field(False, description="write leaks.csv at every snapshot: fluid particles inside a grain "
+                        "(φ > 0), behind a tank wall, and excluded by reason (sphidem.run.leaks)")
 
     @field_validator("vtk_times")
     @classmethod
@@ -44,6 +46,9 @@ class RunSection(Section):
     threads: int = Field(0, ge=0, description="threads of the parallel kernels (0: SPHIDEM_THREADS if set, else "
                          "numba's count, all cores by default; capped at numba's pool; `sphidem run --threads N` "
                          "overrides)")
+    adapt_threads: bool = Field(True, description="every 2 min of wall time, time 2 s of steps on the threads "
+                                "and 2 s on one, and keep the faster (beside a busy process one can be faster; "
+                                "the results do not depend on the count)")
     max_fluid_out_fraction: float = Field(0.01, ge=0, le=1, description="fraction of the fluid particles that may be "
                                           "excluded (left the domain, passed through a wall or left the density range) before the run stops")
     rho_out: tuple[float, float] = Field((0.7, 1.3), description="fluid particles with a density outside these "

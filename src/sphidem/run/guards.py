@@ -89,15 +89,23 @@ def check_fluid(fluid, case) -> np.ndarray:
                            lo * rho0, hi * rho0, out, dense):
         return np.zeros(0, np.int64)
     where = f"step {fluid.n_steps}, t = {fluid.t:.6g} s"
-    n_out, n_dense = int(out.sum()), int((dense & ~out).sum())
+    # above the walls' top: left through the open top (the one acceptable way out); else a wall
+    top = out & (x[:, 2] > float(case.domain.size[2])) if case.domain.open_top else np.zeros(n, bool)
+    wall = out & ~top
+    n_top, n_wall, n_dense = int(top.sum()), int(wall.sum()), int((dense & ~out).sum())
     rho = fluid.fluid_rho[dense]
     detail = []
-    if n_out:
-        detail.append(f"{n_out} left the domain or passed through a wall (ids {fluid.fluid_id[out][:10].tolist()})")
+    if n_top:
+        detail.append(f"{n_top} left through the open top (ids {fluid.fluid_id[top][:10].tolist()})")
+    if n_wall:
+        detail.append(f"{n_wall} left the domain or passed through a wall (ids {fluid.fluid_id[wall][:10].tolist()})")
     if n_dense:
         detail.append(f"{n_dense} had a density out of [{lo:g}, {hi:g}]·ρ0 (ids {fluid.fluid_id[dense & ~out][:10].tolist()}, "
                       f"ρ from {rho.min():.4g} to {rho.max():.4g} kg/m³)")
     ids = fluid.exclude_fluid(out | dense)
+    fluid.excluded_by["top"] += n_top
+    fluid.excluded_by["wall"] += n_wall
+    fluid.excluded_by["density"] += n_dense
     total = fluid.n_fluid + fluid.n_excluded
     if fluid.n_excluded > case.run.max_fluid_out_fraction * total:
         raise UnstableRun(f"{where}: fluid particles excluded: " + "; ".join(detail)

@@ -53,7 +53,7 @@ class RunDirectory:
 
     def truncate_after(self, t: float) -> None:
         """On resume: drop table rows written after the checkpoint time ``t``."""
-        for name in ("grains.csv", "energy.csv", "probes.csv"):
+        for name in ("grains.csv", "energy.csv", "probes.csv", "leaks.csv"):
             path = self.path / name
             if not path.exists():
                 continue
@@ -71,6 +71,18 @@ class RunDirectory:
                 w.writerow([f"{t:.9g}", i, *(f"{c:.9g}" for c in state.x[i]), *(f"{c:.9g}" for c in state.q[i]),
                             *(f"{c:.9g}" for c in state.v[i]), *(f"{c:.9g}" for c in state.omega[i]),
                             *(f"{c:.9g}" for c in force[i])])
+
+    def write_leaks(self, row) -> None:
+        """One row of ``leaks.csv`` (:mod:`sphidem.run.leaks`; the header on the first row)."""
+        from .leaks import COLUMNS
+
+        path = self.path / "leaks.csv"
+        new = not path.exists()
+        with open(path, "a", newline="") as fh:
+            w = csv.writer(fh)
+            if new:
+                w.writerow(COLUMNS)
+            w.writerow([f"{row[0]:.9g}"] + [f"{v:.6g}" if isinstance(v, float) else v for v in row[1:]])
 
     def write_energy(self, t, step, ke, pe, max_overlap, contact_nodes, fluid_ke=0.0) -> None:
         with open(self.path / "energy.csv", "a", newline="") as fh:

@@ -21,10 +21,11 @@ from ..dem.solver import DemSolver
 from ..errors import InputError
 from . import checkpoint, settling
 from ..sph.system import FluidInstabilityError
+from .leaks import leak_row
 from .guards import UnstableRun, check_fluid, check_state
 from .case_plots import case_plots
 from .output import RunDirectory, picture
-from ..threads import use_threads
+from ..threads import ThreadTuner, use_threads
 
 
 class Interrupted(Exception):
@@ -174,6 +175,9 @@ class Run:
                                       self.solver.report.max_overlap, self.solver.report.contact_nodes, fluid_ke)
             else:
                 self.out.write_energy(t, self.steps, 0.0, 0.0, 0.0, 0, fluid_ke)
+            if self.case.output.leaks and self.fluid is not None:
+                self.out.write_leaks(leak_row(t, self.steps, self.fluid, m, s, self.case.domain.size,
+                                              self.case.domain.open_top))
             self.last_table_t = t
         if self.case.output.vtk and self._vtk_due(t, final):
             files = []
@@ -237,6 +241,8 @@ class Run:
         handlers = self._install_signals()
         steps_here = 0
         work = self._work_per_step()
+        tuner = (ThreadTuner(self.threads, log=lambda line: log.info("%s", line))
+                 if self.case.run.adapt_threads and self.case.run.parallel and self.threads > 1 else None)
         try:
             if self.steps == 0 and self.snapshot == 0:
                 if solver is not None:
@@ -250,6 +256,8 @@ class Run:
                     break
                 self._advance()
                 steps_here += 1
+                if tuner is not None:
+                    tuner.after_step()
                 self._guard()
                 self._probe()
                 if self.t >= self._next_time() - 1e-12 * t_end:
@@ -277,6 +285,8 @@ class Run:
             status, message = "interrupted", f"{exc}; resume with: sphidem run --resume {self.out.path}"
         finally:
             self._restore_signals(handlers)
+            if tuner is not None:
+                use_threads(self.threads)
         if status == "completed":
             self._write_final()
         wall = self.wall_before + time.perf_counter() - start

@@ -162,6 +162,7 @@ class FluidSystem:
         self.fluid_id = np.arange(n, dtype=INDEX)
         self.fluid_acc = np.zeros((n, 3), REAL)
         self.n_excluded = 0
+        self.excluded_by = {"top": 0, "wall": 0, "density": 0}  # set by the run's guard
         self.grid = CellGrid.covering(self.domain_lo, self.domain_hi, 2.0 * self.h)
         if self.bound_rho is None:
             self.bound_rho = self._initial_bound_rho()

@@ -1,0 +1,53 @@
+"""Summarise the leak tables (leaks.csv, written with --set output.leaks=true) of run directories.
+
+    python docs/validation/leaks/summarise.py RUN_DIR [RUN_DIR ...] [--copy DIR]
+
+One markdown row per run: the water (initial particle count), the most particles inside a
+grain and behind a wall at any snapshot (and when), the deepest of each, and the exclusions by
+reason at the end. ``--copy DIR`` copies each run's leaks.csv to DIR/<case>_<dp>.csv.
+"""
+
+import argparse
+import csv
+import json
+import shutil
+from pathlib import Path
+
+
+def summary(run_dir):
+    run_dir = Path(run_dir)
+    rows = list(csv.DictReader(open(run_dir / "leaks.csv")))
+    s = json.load(open(run_dir / "summary.json"))
+    first, last = rows[0], rows[-1]
+    n0 = int(first["fluid"]) + sum(int(first[k]) for k in ("excluded_top", "excluded_wall", "excluded_density"))
+
+    def peak(key, depth):
+        r = max(rows, key=lambda r: int(r[key]))
+        return f"{int(r[key])} at {float(r['t']):.3g} s (deepest {1e3 * max(float(q[depth]) for q in rows):.2g} mm)"
+
+    excl = {k: int(last[k]) for k in ("excluded_top", "excluded_wall", "excluded_density")}
+    total = sum(excl.values())
+    return (f"| {s['case']} | {s['dp'] * 1e3:g} | {s['boundary']} | {float(last['t']):.3g} | {n0} | "
+            f"{peak('inside_grain', 'max_depth_grain')} | {peak('behind_wall', 'max_depth_wall')} | "
+            f"{excl['excluded_top']} / {excl['excluded_wall']} / {excl['excluded_density']} "
+            f"({100 * total / n0:.2f} %) |"), s
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("runs", nargs="+")
+    ap.add_argument("--copy")
+    a = ap.parse_args()
+    print("| case | dp (mm) | walls | to t (s) | water (particles) | most inside a grain | most behind a wall "
+          "| excluded: top / wall / density |")
+    print("|---|---|---|---|---|---|---|---|")
+    for r in a.runs:
+        line, s = summary(r)
+        print(line)
+        if a.copy:
+            Path(a.copy).mkdir(parents=True, exist_ok=True)
+            shutil.copy(Path(r) / "leaks.csv", Path(a.copy) / f"{s['case']}_{s['dp'] * 1e3:g}mm.csv")
+
+
+if __name__ == "__main__":
+    main()
