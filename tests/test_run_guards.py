@@ -36,7 +36,8 @@ def test_fluid_leaving_domain(tmp_path):
         f.fluid_x[:20, 2] = 5.0
 
     s = start_with(tmp_path, "out", corrupt)
-    assert s["status"] == "unstable" and "left the domain" in s["message"] and "ids" in s["message"]
+    # lifted above the walls' top: they count as leaving through the open top
+    assert s["status"] == "unstable" and "left through the open top" in s["message"] and "ids" in s["message"]
 
 
 def test_fluid_through_wall_excluded(tmp_path):
@@ -84,4 +85,4 @@ def test_time_step_collapse(tmp_path):
 
     s = start_with(tmp_path, "dt", corrupt)
     assert s["status"] == "unstable"
-    assert any(w in s["message"] for w in ("time step collapsed", "left the domain", "density"))
+    assert any(w in s["message"] for w in ("time step collapsed", "left the domain", "open top", "density"))

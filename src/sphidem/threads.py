@@ -49,6 +49,22 @@ def use_threads(n: int | None = None) -> int:
     return n
 
 
+
+def threads_for(parallel: bool, fn, *args):
+    """``fn(*args)`` on numba's current thread count if ``parallel``, else on one thread (the same
+    compiled prange kernels: the same results, see :class:`ThreadTuner`)."""
+    if parallel:
+        return fn(*args)
+    import numba
+
+    threads = numba.get_num_threads()
+    numba.set_num_threads(1)
+    try:
+        return fn(*args)
+    finally:
+        numba.set_num_threads(threads)
+
+
 class ThreadTuner:
     """Step on ``n`` threads or on one, whichever is faster now (``run.adapt_threads``).
 

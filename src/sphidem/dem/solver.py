@@ -9,10 +9,10 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-import numba
 import numpy as np
 
 from ..precision import REAL
+from ..threads import threads_for
 from . import broad_phase, contacts
 from .restitution import zeta_table
 from .model import DemModel
@@ -116,14 +116,7 @@ class DemSolver:
 
     def step(self, state: DemState, dt: float | None = None, external_force=None, external_torque=None) -> DemState:
         """Advance ``state`` in place by one step of ``dt`` (default: the solver's) and return it."""
-        if self.parallel:
-            return self._step(state, dt, external_force, external_torque)
-        threads = numba.get_num_threads()
-        numba.set_num_threads(1)
-        try:
-            return self._step(state, dt, external_force, external_torque)
-        finally:
-            numba.set_num_threads(threads)
+        return threads_for(self.parallel, self._step, state, dt, external_force, external_torque)
 
     def _step(self, state, dt, external_force, external_torque):
         m = self.model

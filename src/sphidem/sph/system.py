@@ -17,6 +17,7 @@ import numpy as np
 
 from ..errors import InputError
 from ..precision import INDEX, JIT, REAL
+from ..threads import threads_for
 from . import boundary as bnd
 from . import interaction as inter
 from .eos import hydrostatic_density, sound_speed, tait_b
@@ -274,14 +275,7 @@ class FluidSystem:
 
     def forces(self, fx, fv, frho, brho):
         """See :meth:`_forces`; on one thread when ``params.parallel`` is False."""
-        if self.params.parallel:
-            return self._forces(fx, fv, frho, brho)
-        threads = numba.get_num_threads()
-        numba.set_num_threads(1)
-        try:
-            return self._forces(fx, fv, frho, brho)
-        finally:
-            numba.set_num_threads(threads)
+        return threads_for(self.params.parallel, self._forces, fx, fv, frho, brho)
 
     def _forces(self, fx, fv, frho, brho):
         """One interaction: returns (acc (N,3), dρ/dt (N,), boundary dρ/dt (M,), visc (N,)).
