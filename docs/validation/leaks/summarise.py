@@ -11,6 +11,7 @@ import argparse
 import csv
 import json
 import shutil
+import tomllib
 from pathlib import Path
 
 
@@ -25,9 +26,12 @@ def summary(run_dir):
         r = max(rows, key=lambda r: int(r[key]))
         return f"{int(r[key])} at {float(r['t']):.3g} s (deepest {1e3 * max(float(q[depth]) for q in rows):.2g} mm)"
 
+    pack = tomllib.load(open(run_dir / "case.toml", "rb")).get("pack", {}).get("shape")
+    s["name"] = s["case"] + (f" ({pack})" if pack else "")
+    s["file"] = s["case"] + (f"_{pack}" if pack else "") + f"_{s['dp'] * 1e3:g}mm.csv"
     excl = {k: int(last[k]) for k in ("excluded_top", "excluded_wall", "excluded_density")}
     total = sum(excl.values())
-    return (f"| {s['case']} | {s['dp'] * 1e3:g} | {s['boundary']} | {float(last['t']):.3g} | {n0} | "
+    return (f"| {s['name']} | {s['dp'] * 1e3:g} | {s['boundary']} | {float(last['t']):.3g} | {n0} | "
             f"{peak('inside_grain', 'max_depth_grain')} | {peak('behind_wall', 'max_depth_wall')} | "
             f"{excl['excluded_top']} / {excl['excluded_wall']} / {excl['excluded_density']} "
             f"({100 * total / n0:.2f} %) |"), s
@@ -46,7 +50,7 @@ def main():
         print(line)
         if a.copy:
             Path(a.copy).mkdir(parents=True, exist_ok=True)
-            shutil.copy(Path(r) / "leaks.csv", Path(a.copy) / f"{s['case']}_{s['dp'] * 1e3:g}mm.csv")
+            shutil.copy(Path(r) / "leaks.csv", Path(a.copy) / s["file"])
 
 
 if __name__ == "__main__":
