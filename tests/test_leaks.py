@@ -35,6 +35,9 @@ def test_behind_walls():
     np.testing.assert_allclose(d, [0.0, 0.003, 0.004, 0.0, 0.001], atol=1e-12)
     m, d = behind_walls(x, size, open_top=False)
     assert m[3] and abs(d[3] - 0.05) < 1e-12
+    # splashed over a side wall's top: out through the open top, not behind the wall
+    over = np.array([[0.52, 0.05, 0.25]])
+    assert not behind_walls(over, size, open_top=True)[0][0] and behind_walls(over, size, open_top=False)[0][0]
 
 
 def test_guard_counts_exclusions_by_reason(tmp_path):

@@ -53,7 +53,7 @@ def test_mdbc_ghost_interpolation_is_exact_for_a_linear_field():
     rho = 1003.0 + 20.0 * fx[:, 2] - 5.0 * fx[:, 0]
     fs, fo = build_cell_list(fx, g)
     out = np.zeros(s.n_bound)
-    bnd.mdbc_density_serial(s.bound.x, s.bound.ghost, fx, rho, s.fluid_mass, g.origin,
+    bnd.mdbc_density_parallel(s.bound.x, s.bound.ghost, fx, rho, s.fluid_mass, g.origin,
                             g.inv_cell, g.dims4, fs, fo, s.h, s.a_d, 1000.0, 1e-3, out)
     exact = 1003.0 + 20.0 * s.bound.x[:, 2] - 5.0 * s.bound.x[:, 0]
     bx = s.bound.x
@@ -76,7 +76,7 @@ def test_mdbc_still_water_wet_dry_and_fallback():
     fs, fo = build_cell_list(s.fluid_x, g)
     rho = np.zeros(s.n_bound)
     wet = np.full(s.n_bound, -1.0)
-    bnd.mdbc_state_serial(s.bound.x, s.bound.ghost, position_columns(s.fluid_x, s.fluid_rho, fo),
+    bnd.mdbc_state_parallel(s.bound.x, s.bound.ghost, position_columns(s.fluid_x, s.fluid_rho, fo),
                           s.fluid_mass, g.origin, g.inv_cell, g.dims4, fs, s.h, s.a_d, 1000.0, 1e-3,
                           *s.gravity, s.c0, rho, wet)
     gz = s.bound.ghost[:, 2]

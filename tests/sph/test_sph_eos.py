@@ -9,7 +9,7 @@ from sphidem.case.fluid_scene import fluid_parameters
 from sphidem.case.loader import load_case
 from sphidem.errors import InputError
 from sphidem.sph.eos import hydrostatic_density, sound_speed, tait_b, tait_density, tait_pressure
-from sphidem.sph.interaction import pressure_parallel, pressure_serial
+from sphidem.sph.interaction import pressure_parallel
 
 
 def test_speed_of_sound_and_stiffness():
@@ -51,7 +51,7 @@ def test_pressure_floor():
     rho = np.array([990.0, 999.9, 1000.0, 1000.1, 1010.0])
     tait = np.array([tait_pressure(r, 1000.0, b) for r in rho])
     assert tait[0] < -3e3 and tait[1] < 0.0 < tait[3]
-    for kernel in (pressure_serial, pressure_parallel):
+    for kernel in (pressure_parallel,):
         out = np.empty_like(rho)
         kernel(rho, 1000.0, b, -math.inf, out)
         np.testing.assert_allclose(out, tait, rtol=1e-14)

@@ -99,16 +99,16 @@ def test_fluid_and_boundary_passes_match_brute_force():
     f_start, f_order = build_cell_list(fx, grid)
     b_start, b_order = build_cell_list(bx, grid)
     pf = np.empty(len(fx))
-    inter.pressure_serial(frho, RHO0, b, -math.inf, pf)
+    inter.pressure_parallel(frho, RHO0, b, -math.inf, pf)
     pb = np.empty(len(bx))
-    inter.pressure_serial(brho, RHO0, b, -math.inf, pb)
+    inter.pressure_parallel(brho, RHO0, b, -math.inf, pb)
     fcol = pack_columns(fx, fv, frho, pf, f_order)
     bcol = pack_columns(bx, bv, brho, pb, b_order)
     n, m = len(fx), len(bx)
     acc, drho, visc = np.empty((n, 3)), np.empty(n), np.empty(n)
     mass = RHO0 * DP ** 3
     layout, bsum = ChunkBuffers().layout(fcol, grid, b_start, True, count=8)  # several windows to sum
-    inter.fluid_pass_serial(layout, bsum, fcol, f_order, mass, bcol, np.ones(m), -math.inf, mass,
+    inter.fluid_pass_parallel(layout, bsum, fcol, f_order, mass, bcol, np.ones(m), -math.inf, mass,
                             grid.origin, grid.inv_cell, grid.dims, f_start, b_start, h, a_d, 0.01 * h * h,
                             ALPHA, c0, NU, DELTA, RHO0, b, *G, acc, drho, visc)
     bdrho = np.full(m, 7.0)
@@ -133,7 +133,7 @@ def test_fluid_and_boundary_passes_match_brute_force():
     assert (np.abs(ref_bdrho) > 0).sum() > 100 and np.all(bdrho[ref_bdrho == 0] == 0)
     # the boundary pass: the fluid's pull on each wall particle
     bacc = np.full((m, 3), 7.0)
-    bnd.boundary_pass_serial(np.arange(m), bx, bv, brho, pb, np.ones(m), -math.inf, fcol, mass,
+    bnd.boundary_pass_parallel(np.arange(m), bx, bv, brho, pb, np.ones(m), -math.inf, fcol, mass,
                              grid.origin, grid.inv_cell, grid.dims, f_start, h, a_d, 0.01 * h * h, ALPHA,
                              c0, NU, bacc)
     # action = reaction pair by pair: Σ_b m a_b (walls) = −Σ_f m (a_f − g) from the walls
@@ -144,7 +144,7 @@ def test_fluid_and_boundary_passes_match_brute_force():
     # only the targets are written
     some = np.arange(0, m, 3)
     part = np.full((m, 3), 7.0)
-    bnd.boundary_pass_serial(some, bx, bv, brho, pb, np.ones(m), -math.inf, fcol, mass,
+    bnd.boundary_pass_parallel(some, bx, bv, brho, pb, np.ones(m), -math.inf, fcol, mass,
                              grid.origin, grid.inv_cell, grid.dims, f_start, h, a_d, 0.01 * h * h, ALPHA,
                              c0, NU, part)
     np.testing.assert_array_equal(part[some], bacc[some])

@@ -6,7 +6,8 @@ A diagnostic (``output.leaks = true``) written to ``leaks.csv`` at every table t
   the grain's own level set (the exact inside test of the iDEM shape), and ``max_depth_grain``,
   the largest φ among them (m);
 - ``behind_wall``: fluid particles whose centre lies beyond a tank wall's surface (x < 0 or
-  x > L on an axis; the open top excepted), ``max_depth_wall`` the deepest (m);
+  x > L on an axis; with an open top, not above the walls' top), ``max_depth_wall`` the
+  deepest (m);
 - ``excluded_top`` / ``excluded_wall`` / ``excluded_density``: particles removed so far by the
   run's guard (:func:`sphidem.run.guards.check_fluid`): above the walls' top (left through the
   open top), more than dp/2 behind a wall or out of the domain elsewhere, or out of the density
@@ -47,12 +48,14 @@ def inside_grains(x, model, state):
 
 def behind_walls(x, size, open_top):
     """(mask (N,), depth (N,) m) of points beyond a wall surface of the box [0, size] (the top
-    plane only if it is closed)."""
+    plane only if it is closed; with an open top, points above it are behind no wall)."""
     x = np.asarray(x, float)
     size = np.asarray(size, float)
     over = np.maximum(-x, x - size)
     if open_top:
         over[:, 2] = -x[:, 2]
+        # above the walls' top a point has left through the open top, as the run's guard counts it
+        over[x[:, 2] > size[2], :2] = 0.0
     depth = np.maximum(over.max(axis=1), 0.0) if len(x) else np.zeros(0)
     return depth > 0.0, depth
 

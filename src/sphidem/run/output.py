@@ -12,6 +12,7 @@ import numpy as np
 from ..dem.rigid_motion import rotation_matrices
 from ..sph.vtk_output import write_pvd
 from .final_picture import picture  # noqa: F401  (re-exported: the final picture lives there)
+from .leaks import COLUMNS as LEAK_COLUMNS
 
 GRAIN_COLUMNS = ("t", "id", "x", "y", "z", "qw", "qx", "qy", "qz", "vx", "vy", "vz", "wx", "wy", "wz",
                  "fx", "fy", "fz")
@@ -74,14 +75,12 @@ class RunDirectory:
 
     def write_leaks(self, row) -> None:
         """One row of ``leaks.csv`` (:mod:`sphidem.run.leaks`; the header on the first row)."""
-        from .leaks import COLUMNS
-
         path = self.path / "leaks.csv"
         new = not path.exists()
         with open(path, "a", newline="") as fh:
             w = csv.writer(fh)
             if new:
-                w.writerow(COLUMNS)
+                w.writerow(LEAK_COLUMNS)
             w.writerow([f"{row[0]:.9g}"] + [f"{v:.6g}" if isinstance(v, float) else v for v in row[1:]])
 
     def write_energy(self, t, step, ke, pe, max_overlap, contact_nodes, fluid_ke=0.0) -> None:

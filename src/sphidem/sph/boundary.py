@@ -288,15 +288,6 @@ def mdbc_state_parallel(bx, bghost, fcol, fmass, origin, inv_cell, dims, f_start
                    h, a_d, rho0, det_limit, gx, gy, gz, c0, brho, bwet)
 
 
-@numba.njit(**JIT_PAIRS)
-def mdbc_state_serial(bx, bghost, fcol, fmass, origin, inv_cell, dims, f_start,
-                      h, a_d, rho0, det_limit, gx, gy, gz, c0, brho, bwet):
-    """Serial twin of :func:`mdbc_state_parallel`."""
-    for b in range(bx.shape[0]):
-        _mdbc_body(b, bx, bghost, fcol, fmass, origin, inv_cell, dims, f_start,
-                   h, a_d, rho0, det_limit, gx, gy, gz, c0, brho, bwet)
-
-
 def mdbc_density_parallel(bx, bghost, fx, frho, fmass, origin, inv_cell, dims, f_start,
                           f_order, h, a_d, rho0, det_limit, brho):
     """mDBC density of every boundary particle from its ghost node, without gravity (the
@@ -304,14 +295,6 @@ def mdbc_density_parallel(bx, bghost, fx, frho, fmass, origin, inv_cell, dims, f
     mdbc_state_parallel(bx, bghost, position_columns(fx, frho, f_order), fmass, origin, inv_cell, dims,
                     f_start, h, a_d, rho0, det_limit, 0.0, 0.0, 0.0, 1.0, brho,
                     np.empty(bx.shape[0], REAL))
-
-
-def mdbc_density_serial(bx, bghost, fx, frho, fmass, origin, inv_cell, dims, f_start,
-                        f_order, h, a_d, rho0, det_limit, brho):
-    """Serial twin of :func:`mdbc_density_parallel`."""
-    mdbc_state_serial(bx, bghost, position_columns(fx, frho, f_order), fmass, origin, inv_cell, dims,
-                   f_start, h, a_d, rho0, det_limit, 0.0, 0.0, 0.0, 1.0, brho,
-                   np.empty(bx.shape[0], REAL))
 
 
 # --------------------------------------------------------------------------------------------
@@ -399,15 +382,6 @@ def boundary_pass_parallel(targets, bx, bv, brho, bp, bwet, p_wet, fcol, fmass,
     they are). The DBC density rate of every boundary particle comes from the fluid pass
     (:mod:`sphidem.sph.wall_rate`)."""
     for k in prange(targets.shape[0]):
-        _boundary_body(targets[k], bx, bv, brho, bp, bwet, p_wet, fcol, fmass,
-                       origin, inv_cell, dims, f_start, h, a_d, eta2, alpha, c0, nu, bacc)
-
-
-@numba.njit(**JIT_PAIRS)
-def boundary_pass_serial(targets, bx, bv, brho, bp, bwet, p_wet, fcol, fmass,
-                         origin, inv_cell, dims, f_start, h, a_d, eta2, alpha, c0, nu, bacc):
-    """Serial twin of :func:`boundary_pass_parallel`."""
-    for k in range(targets.shape[0]):
         _boundary_body(targets[k], bx, bv, brho, bp, bwet, p_wet, fcol, fmass,
                        origin, inv_cell, dims, f_start, h, a_d, eta2, alpha, c0, nu, bacc)
 

@@ -7,7 +7,7 @@ Corrector (forces at n+½): v^{n+1} = v^n + dt a^{n+½},  r^{n+1} = r^n + dt (v^
 Time step (from the forces at n):
   dt = CFL · min( min_a √(h/|a_a|),  h / (max(c0, 10 v_max) + h max_ab v_ab·r_ab/(r²+η²)) ).
 
-The element-wise updates are numpy expressions shared by the serial and parallel paths.
+The element-wise updates are numpy expressions.
 """
 
 import math

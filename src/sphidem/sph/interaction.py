@@ -240,19 +240,6 @@ def fluid_pass_parallel(layout, bsum, fcol, f_order, fmass, bcol, bwet, p_wet, b
 
 
 @numba.njit(**JIT_PAIRS)
-def fluid_pass_serial(layout, bsum, fcol, f_order, fmass, bcol, bwet, p_wet, bmass,
-                      origin, inv_cell, dims, f_start, b_start,
-                      h, a_d, eta2, alpha, c0, nu, delta, rho0, b_tait, gx, gy, gz,
-                      acc, drho, visc):
-    """Serial twin of :func:`fluid_pass_parallel` (same body, range loop)."""
-    for c in range(layout.shape[0]):
-        _fluid_chunk(c, layout, bsum, fcol, f_order, fmass, bcol, bwet, p_wet, bmass,
-                     origin, inv_cell, dims, f_start, b_start,
-                     h, a_d, eta2, alpha, c0, nu, delta, rho0, b_tait, gx, gy, gz,
-                     acc, drho, visc)
-
-
-@numba.njit(**JIT_PAIRS)
 def _pressure_body(i, rho, rho0, b, p_min, out):
     t = rho[i] / rho0
     t2 = t * t
@@ -263,11 +250,4 @@ def _pressure_body(i, rho, rho0, b, p_min, out):
 def pressure_parallel(rho, rho0, b, p_min, out):
     """Tait pressure of every particle, P = max(B[(ρ/ρ0)^7 − 1], p_min) (p_min = −∞: no floor)."""
     for i in prange(rho.shape[0]):
-        _pressure_body(i, rho, rho0, b, p_min, out)
-
-
-@numba.njit(**JIT_PAIRS)
-def pressure_serial(rho, rho0, b, p_min, out):
-    """Serial twin of :func:`pressure_parallel`."""
-    for i in range(rho.shape[0]):
         _pressure_body(i, rho, rho0, b, p_min, out)

@@ -49,8 +49,8 @@ class FluidParameters:
     delta: density diffusion δ [densitydt_value]; nu: laminar kinematic viscosity (m²/s), 0 off;
     boundary: "dbc" or "mdbc"; cfl: CFL number [cflnumber]; gravity: (3,) m/s²;
     h_swl: still-water height for c0 (m), None = the fluid's height; resort_every: steps
-    between re-sorting the fluid arrays by cell; parallel: prange kernels or their serial
-    twins; mdbc_det_limit: |det| below which mDBC falls back to Shepard; mdbc_dry: the dry
+    between re-sorting the fluid arrays by cell; parallel: the prange kernels on numba's
+    threads or on one (the same results); mdbc_det_limit: |det| below which mDBC falls back to Shepard; mdbc_dry: the dry
     test of mDBC wall particles, "pressure" | "hydrostatic" | "none" (see
     :mod:`sphidem.sph.boundary`); p_min: floor of the Tait pressure (Pa), −∞ = none
     (see :mod:`sphidem.sph.eos`); dt_min: abort when
@@ -177,10 +177,10 @@ class FluidSystem:
 
     def set_parallel(self, parallel: bool):
         """Run the prange kernels on numba's threads (``True``) or on one thread (identical
-        results). One thread rather than the serial twins of the kernels: LLVM may vectorise a
-        pair loop differently inside a prange loop and inside a range loop (the pairs summed in
-        another grouping), so the twins agree only to round-off, while one compiled loop gives
-        bitwise the same state on any number of threads (each particle gathers its own sums)."""
+        results). There are no separately compiled serial loops: LLVM may vectorise a pair loop
+        differently inside a prange loop and inside a range loop (the pairs summed in another
+        grouping), so such twins agreed only to round-off, while one compiled loop gives bitwise
+        the same state on any number of threads (sums in fixed orders)."""
         self.params.parallel = bool(parallel)
         self._fluid_pass = inter.fluid_pass_parallel
         self._pressure = inter.pressure_parallel
