@@ -106,3 +106,21 @@ def test_force_torque_reduction_by_body():
         np.testing.assert_allclose(f[k], fp.sum(axis=0), rtol=1e-12)
         np.testing.assert_allclose(t[k], np.cross(x[sel] - centres[k], fp).sum(axis=0),
                                    rtol=1e-10, atol=1e-12)
+
+
+def test_tank_walls_without_seam():
+    # 0.15 m at dp = 0.02 m is 7.5 spacings (the Lobovsky tank's width at its default dp). On the
+    # fluid's lattice the floor would jump from y = 0.13 to the far wall's first layer at 0.16,
+    # a 1.5 dp seam the water ran through (32 particles below the floor by t = 0.38 s, mDBC).
+    dp = 0.02
+    size = np.array([0.2, 0.15, 0.1])
+    w = tank_walls(size, dp, 3)
+    floor_row = np.sort(w.x[(np.abs(w.x[:, 2] + 0.5 * dp) < 1e-9) & (np.abs(w.x[:, 0] - 0.01) < 1e-9), 1])
+    gaps = np.diff(floor_row)
+    n_in = round(0.15 / dp)
+    assert gaps.max() <= dp * (1 + 0.5 / n_in) + 1e-12
+    assert gaps.min() >= dp * (1 - 0.5 / n_in) - 1e-12
+    # the far wall's first layer is still dp/2 outside its surface, the floor's sites within [0, W]
+    assert floor_row.max() == pytest.approx(0.15 + 0.5 * dp + 2 * dp)
+    inner = floor_row[(floor_row > 0) & (floor_row < 0.15)]
+    assert inner.size == n_in and inner.min() > 0 and inner.max() < 0.15

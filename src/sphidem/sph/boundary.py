@@ -96,8 +96,14 @@ class BoundaryParticles:
 
 
 def _axis_coords(length, dp, n_layers, upper):
-    n_in = int(math.floor(length / dp + 1e-9))
-    inner = (np.arange(n_in) + 0.5) * dp
+    """Coordinates of the wall particles along one axis of the box [0, length]: the layers
+    −(k + ½)dp (and length + (k + ½)dp), and between them the in-plane sites (i + ½)s with
+    s = length/round(length/dp). Where length is a multiple of dp, s = dp and the sites are
+    the fluid's lattice; otherwise the spacing is stretched to fit (by at most a factor
+    1 ± 1/(2 round(length/dp))) rather than left with a seam of up to 2 dp between the last
+    site and the far wall's first layer, which the fluid runs through."""
+    n_in = max(int(round(length / dp)), 1)
+    inner = (np.arange(n_in) + 0.5) * (length / n_in)
     lower = -(np.arange(n_layers)[::-1] + 0.5) * dp
     parts = [lower, inner]
     if upper:
@@ -114,7 +120,8 @@ def tank_walls(size, dp, n_layers, body=FIXED_WALL):
     """Floor and four side walls of the open box [0, size] as layers of boundary particles.
 
     Particles sit on the lattice (i + ½)dp, the fluid's lattice, so the wall surface is half a
-    spacing from the first layer on both sides (the mDBC convention). The ghost node of a
+    spacing from the first layer on both sides (the mDBC convention); along a side that is
+    not a multiple of dp the in-plane spacing is stretched to fit (:func:`_axis_coords`). The ghost node of a
     particle is its mirror image through the nearest point of the box (edges and corners
     mirror through the edge or corner); the normal points from the particle to that point.
     """
