@@ -8,8 +8,8 @@ from sphidem.run import simulation
 CASE = ["case.t_end=0.05", "output.every=0.01"]
 
 
-def start_with(tmp_path, name, corrupt, at=5):
-    case, source, scene, run_dir = simulation.prepare("hydrostatic", CASE, out=str(tmp_path / name))
+def start_with(tmp_path, name, corrupt, at=5, sets=()):
+    case, source, scene, run_dir = simulation.prepare("hydrostatic", CASE + list(sets), out=str(tmp_path / name))
     calls = []
 
     def progress(t, t_end, rate):
@@ -41,16 +41,21 @@ def test_fluid_leaving_domain(tmp_path):
 
 
 def test_fluid_through_wall_excluded(tmp_path):
-    """A particle pushed past the first layer of floor particles has leaked through the wall:
-    it is excluded (it would otherwise set the time step through its speed), the run goes on."""
+    """With the walls not impermeable, a particle pushed past the first layer of floor particles
+    has leaked through the wall: it is excluded (it would otherwise set the time step through its
+    speed), the run goes on. Impermeable walls (the default) put it back onto the floor."""
     def corrupt(f):
         i = int(np.argmin(f.fluid_x[:, 2]))
         f.fluid_x[i, 2] = -0.8 * f.params.dp
         f.fluid_v[i] = [0.0, 0.0, -3.0]
 
-    s = start_with(tmp_path, "wall", corrupt)
+    s = start_with(tmp_path, "wall", corrupt, sets=["sph.impermeable=false"])
     assert s["status"] == "completed" and s["fluid_excluded"] == 1
     assert "passed through a wall" in (tmp_path / "wall" / "log.txt").read_text()
+    s = start_with(tmp_path, "kept", corrupt)
+    assert s["status"] == "completed" and s["fluid_excluded"] == 0
+    c = s["impermeability"]
+    assert c["wall_corrections"] >= 1 and c["max_depth"] >= 0.8 * 0.01 * 0.999
 
 
 def test_through_walls_mask():

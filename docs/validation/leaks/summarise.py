@@ -4,7 +4,9 @@
 
 One markdown row per run: the water (initial particle count), the most particles inside a
 grain and behind a wall at any snapshot (and when), the deepest of each, and the exclusions by
-reason at the end. ``--copy DIR`` copies each run's leaks.csv to DIR/<case>_<dp>.csv.
+reason at the end, and the impermeability corrections made (sphidem.sph.impermeability; runs
+made before it have none). ``--copy DIR`` copies each run's leaks.csv to
+DIR/<case>[_<pack>]_<walls>_<dp>mm.csv.
 """
 
 import argparse
@@ -28,13 +30,21 @@ def summary(run_dir):
 
     pack = tomllib.load(open(run_dir / "case.toml", "rb")).get("pack", {}).get("shape")
     s["name"] = s["case"] + (f" ({pack})" if pack else "")
-    s["file"] = s["case"] + (f"_{pack}" if pack else "") + f"_{s['dp'] * 1e3:g}mm.csv"
+    s["file"] = s["case"] + (f"_{pack}" if pack else "") + f"_{s['boundary']}_{s['dp'] * 1e3:g}mm.csv"
     excl = {k: int(last[k]) for k in ("excluded_top", "excluded_wall", "excluded_density")}
     total = sum(excl.values())
+    if "corrected_wall_corrections" in last:
+        c = {k[len("corrected_"):]: float(v) for k, v in last.items() if k.startswith("corrected_")}
+        net = [c.get(f"grain_impulse_{a}", 0.0) for a in "xyz"]
+        corr = (f"{c['wall_corrections']:.0f} / {c['grain_corrections']:.0f} "
+                f"({1e6 * (c['wall_volume'] + c['grain_volume']):.3g} cm³ put back, deepest {1e3 * c['max_depth']:.2g} mm; "
+                f"impulse on grains {c['grain_impulse']:.3g} N·s, net ({', '.join(f'{x:.2g}' for x in net)}))")
+    else:
+        corr = "– (before)"
     return (f"| {s['name']} | {s['dp'] * 1e3:g} | {s['boundary']} | {float(last['t']):.3g} | {n0} | "
             f"{peak('inside_grain', 'max_depth_grain')} | {peak('behind_wall', 'max_depth_wall')} | "
             f"{excl['excluded_top']} / {excl['excluded_wall']} / {excl['excluded_density']} "
-            f"({100 * total / n0:.2f} %) |"), s
+            f"({100 * total / n0:.2f} %) | {corr} |"), s
 
 
 def main():
@@ -43,8 +53,8 @@ def main():
     ap.add_argument("--copy")
     a = ap.parse_args()
     print("| case | dp (mm) | walls | to t (s) | water (particles) | most inside a grain | most behind a wall "
-          "| excluded: top / wall / density |")
-    print("|---|---|---|---|---|---|---|---|")
+          "| excluded: top / wall / density | corrected: walls / grains (particle-steps) |")
+    print("|---|---|---|---|---|---|---|---|---|")
     for r in a.runs:
         line, s = summary(r)
         print(line)

@@ -37,7 +37,8 @@ def fluid_parameters(case) -> FluidParameters:
                            delta=s.delta, nu=f.viscosity, boundary=s.boundary, cfl=s.cfl,
                            gravity=tuple(case.dem.gravity), h_swl=s.h_swl, resort_every=s.resort_every,
                            parallel=case.run.parallel, mdbc_dry=s.mdbc_dry,
-                           p_min=-math.inf if s.min_pressure is None else s.min_pressure, wall_loads=s.wall_loads)
+                           p_min=-math.inf if s.min_pressure is None else s.min_pressure, wall_loads=s.wall_loads,
+                           impermeable=s.impermeable)
 
 
 def build_fluid(case, source, model=None, state=None) -> FluidSystem:
@@ -79,6 +80,7 @@ def build_fluid(case, source, model=None, state=None) -> FluidSystem:
     hi = size + pad
     hi[2] = size[2] + case.sph.headroom
     try:
-        return FluidSystem(params=params, fluid_x=fluid_x, bound=walls, domain_lo=lo, domain_hi=hi)
+        return FluidSystem(params=params, fluid_x=fluid_x, bound=walls, domain_lo=lo, domain_hi=hi,
+                           tank_size=size, open_top=case.domain.open_top)
     except InputError as exc:
         raise InputError(source, exc.problem, field=f"sph.{exc.field}" if exc.field else "sph") from None

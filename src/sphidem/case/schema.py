@@ -214,6 +214,10 @@ class SphSection(Section):
         None, le=0, description="floor of the Tait pressure, Pa: P = max(P, min_pressure); 0 keeps the water from "
         "pulling on walls, grains and itself below the ambient pressure, as where air can get in (a cavity "
         "open to the atmosphere); default none, tension allowed (DualSPHysics); see sphidem.sph.eos")
+    impermeable: bool = Field(True, description="after each step, a fluid particle found behind a tank wall's "
+                              "surface or inside a grain (φ > 0) goes back onto the surface and loses its inward "
+                              "velocity, the grain taking the momentum; counted in leaks.csv and summary.json "
+                              "(see sphidem.sph.impermeability)")
     wall_loads: bool = Field(False, description="also compute the fluid's acceleration of the fixed wall particles "
                              "(the load on the tank, FluidSystem.bound_acc); off, the boundary pass skips that work")
     grain_clearance: Optional[float] = Field(

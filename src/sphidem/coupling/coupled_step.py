@@ -7,7 +7,9 @@ Per SPH step of length dt (symplectic, like DualSPHysics floating bodies):
 2. the grains advance dt/2 from state n by DEM sub-steps (grain–grain and grain–wall
    contacts, gravity, the fluid load held) → pose n+½; their boundary particles follow;
 3. corrector forces at n+½ → fluid load F_{n+½}, T_{n+½};
-4. the grains advance dt from state n (restored) with F_{n+½} → state n+1.
+4. the grains advance dt from state n (restored) with F_{n+½} → state n+1;
+5. fluid particles found inside a grain at n+1 go back onto its surface and lose their inward
+   velocity, the grain taking the momentum they lose (:mod:`sphidem.sph.impermeability`).
 
 Buoyancy is not added: it comes out of the pressure on the boundary particles. Boundary
 particles of two grains do not interact (the SPH passes gather over fluid neighbours only);
@@ -20,9 +22,11 @@ import math
 
 import numpy as np
 
-from ..dem.rigid_motion import rotation_matrices
+from ..dem.rigid_motion import rotation_matrices, update_omega
 from ..precision import INDEX, REAL
+from ..sph import impermeability as imp
 from ..sph.boundary import BoundaryParticles
+from ..threads import threads_for
 from .covered_ghosts import covered_ghosts
 from .grain_particles import place, sample_shell
 
@@ -139,6 +143,49 @@ class CoupledSystem:
             self._restore(self._saved)
             self._saved = None
         self.advance_grains(dt)
+        if self.fluid.params.impermeable:
+            # a particle squeezed between a grain and a wall may be put from one into the other:
+            # alternate until neither moves anyone (a few passes; the wedge opens in a step or two)
+            for _ in range(3):
+                if not (self.impermeable_grains() | self.fluid.impermeable_walls()):
+                    break
         self.place_particles()
         self.fluid._bound_list = None
         return dt
+
+    def impermeable_grains(self) -> None:
+        """Fluid particles inside a grain (φ > 0) back onto its surface, their inward velocity
+        relative to it removed; the momentum they lose, m Δv, goes to the grain as an impulse
+        (and its moment about the centre), so that the pair conserves momentum. Returns whether
+        any particle was moved."""
+        f, s, model = self.fluid, self.state, self.dem.model
+        n = f.n_fluid
+        if n == 0 or model.n_grains == 0:
+            return False
+        buf = getattr(self, "_imp_buf", None)
+        if buf is None or buf[0].shape[0] != n:
+            buf = self._imp_buf = (np.empty((n, 2), REAL), np.empty((n, 2), INDEX), np.empty((n, 2, 3), REAL))
+        depth, who, dv = buf
+        bins = imp.GrainBins(s.x, model.grain_radius)
+        rot = rotation_matrices(s.q)
+        threads_for(f.params.parallel, imp.grain_surfaces, f.fluid_x, f.fluid_v, s.x, s.v, s.omega, rot,
+                    model.grain_shape, model.grain_radius, model.phi_flat, model.phi_start, model.phi_dims,
+                    model.phi_origin, model.phi_inv_h, bins.lo, bins.cell, bins.dims, bins.start, bins.order,
+                    imp.MARGIN * f.params.dp, depth, who, dv)
+        hit = who >= 0
+        if not hit.any():
+            return False
+        imp.tally(f.penetration, "grain", depth, dv, f.fluid_mass, f.fluid_rho)
+        i, p = np.nonzero(hit)
+        g = who[i, p]
+        j = -f.fluid_mass * dv[i, p]  # the impulse on the grain
+        arm = f.fluid_x[i] - s.x[g]
+        impulse = np.zeros((model.n_grains, 3), REAL)
+        moment = np.zeros((model.n_grains, 3), REAL)
+        np.add.at(impulse, g, j)
+        np.add.at(moment, g, np.cross(arm, j))
+        free = ~model.grain_fixed
+        s.v[free] += impulse[free] / model.grain_mass[free, None]
+        s.L[free] += moment[free]
+        update_omega(s.q, s.L, model.grain_inertia, s.omega)
+        return True

@@ -61,6 +61,7 @@ def fluid_arrays(fluid) -> dict:
     out["f_n_steps"] = fluid.n_steps
     out["f_n_excluded"] = fluid.n_excluded
     out.update({f"f_excluded_{k}": v for k, v in fluid.excluded_by.items()})
+    out.update({f"f_penetration_{k}": v for k, v in fluid.penetration.items()})
     out["f_dt_first"] = fluid._dt_first if fluid._dt_first is not None else -1.0
     return out
 
@@ -78,6 +79,7 @@ def restore_fluid(fluid, extra: dict) -> None:
     # checkpoints written before the reasons were kept count every exclusion as "wall"
     fluid.excluded_by = {k: int(extra.get(f"f_excluded_{k}", 0)) for k in fluid.excluded_by}
     fluid.excluded_by["wall"] += fluid.n_excluded - sum(fluid.excluded_by.values())
+    fluid.penetration = {k: float(extra.get(f"f_penetration_{k}", 0.0)) for k in fluid.penetration}
     dt_first = float(extra["f_dt_first"])
     fluid._dt_first = None if dt_first < 0 else dt_first
     fluid._bound_list = None

@@ -13,15 +13,20 @@ A diagnostic (``output.leaks = true``) written to ``leaks.csv`` at every table t
   open top), more than dp/2 behind a wall or out of the domain elsewhere, or out of the density
   range.
 
+- ``corrected_*``: the impermeability corrections made so far (:mod:`sphidem.sph.impermeability`):
+  particle-steps put back out of the tank walls and the grains, the volume m/ρ of those
+  particles (m³), the impulse Σ m|Δv| (N·s), the deepest (m).
+
 Mass is carried by fixed particles, so ``fluid + excluded_*`` is the initial count.
 """
 
 import numpy as np
 
 from ..dem.rigid_motion import rotation_matrices
+from ..sph.impermeability import COUNTERS
 
 COLUMNS = ("t", "step", "fluid", "inside_grain", "max_depth_grain", "behind_wall", "max_depth_wall",
-           "excluded_top", "excluded_wall", "excluded_density")
+           "excluded_top", "excluded_wall", "excluded_density") + tuple(f"corrected_{k}" for k in COUNTERS)
 
 
 def inside_grains(x, model, state):
@@ -67,4 +72,4 @@ def leak_row(t, step, fluid, model, state, size, open_top):
     beh, dw = behind_walls(x, size, open_top)
     ex = fluid.excluded_by
     return [t, step, fluid.n_fluid, int(ins.sum()), float(dg.max(initial=0.0)), int(beh.sum()),
-            float(dw.max(initial=0.0)), ex["top"], ex["wall"], ex["density"]]
+            float(dw.max(initial=0.0)), ex["top"], ex["wall"], ex["density"]] + [fluid.penetration[k] for k in COUNTERS]

@@ -304,6 +304,12 @@ class Run:
             except Exception as exc:  # a picture must never lose a run
                 log.info("final picture failed: %s", exc)
         log.info("%s at t = %.6g s, step %d%s", status, self.t, self.steps, f": {message}" if message else "")
+        if self.fluid is not None and self.fluid.params.impermeable:
+            c = self.fluid.penetration
+            log.info("impermeability: %d particle-steps put back out of the tank walls and %d out of grains "
+                     "(volume %.3g and %.3g m³, impulse %.3g and %.3g N·s), deepest %.3g m; excluded: %s",
+                     c["wall_corrections"], c["grain_corrections"], c["wall_volume"], c["grain_volume"],
+                     c["wall_impulse"], c["grain_impulse"], c["max_depth"], self.fluid.excluded_by)
         self.out.close()
         return summary
 
@@ -337,7 +343,8 @@ class Run:
                         "max_overlap": self.solver.report.max_overlap})
         if f is not None:
             out.update({"dp": f.params.dp, "fluid_kinetic_energy": f.kinetic_energy(), "fluid_excluded": f.n_excluded,
-                        "particle_steps_per_second": rate * f.n_fluid, "boundary": f.params.boundary})
+                        "particle_steps_per_second": rate * f.n_fluid, "boundary": f.params.boundary,
+                        "excluded_by": dict(f.excluded_by), "impermeability": dict(f.penetration)})
         return out
 
     def _install_signals(self):

@@ -25,6 +25,7 @@ from .integrator import symplectic_step
 from .kernel import wendland_alpha_d
 from .neighbours import CellGrid, build_cell_list
 from .columns import pack_columns
+from . import impermeability as imp
 from .chunks import ChunkBuffers, wall_rates
 
 BOUNDARY_CHOICES = ("dbc", "mdbc")
@@ -56,7 +57,8 @@ class FluidParameters:
     (see :mod:`sphidem.sph.eos`); dt_min: abort when
     dt falls below this (s), None = 1e-4 × the first time step; wall_loads: also compute the
     fluid acceleration a_b of the fixed wall particles (the load on the tank; off, it is 0 and
-    the boundary pass skips that work).
+    the boundary pass skips that work); impermeable: put fluid particles found behind the tank's
+    planes (``FluidSystem.tank_size``) back on them, see :mod:`sphidem.sph.impermeability`.
     """
 
     dp: float
@@ -77,6 +79,7 @@ class FluidParameters:
     p_min: float = -math.inf
     dt_min: float | None = None
     wall_loads: bool = False
+    impermeable: bool = True
 
     def validate(self, source="FluidParameters"):
         """Raise :class:`~sphidem.errors.InputError` on a value the solver cannot use."""
@@ -113,7 +116,9 @@ class FluidSystem:
     ``domain_lo``/``domain_hi`` (3,) m bound the cell grid (particles outside are clamped in).
     ``boundary_update(system, stage, dt)``, when set, is called before each force evaluation
     (stage "predictor" with dt 0, then "corrector" with the step's dt) so that a coupling can
-    move the bodies' boundary particles (x, v, ghost, normal) in place.
+    move the bodies' boundary particles (x, v, ghost, normal) in place. ``tank_size`` (3,) m and
+    ``open_top``: the tank [0, size] whose planes are impermeable (None: no tank planes).
+    ``penetration``: the corrections made so far (:data:`sphidem.sph.impermeability.COUNTERS`).
     """
 
     params: FluidParameters
@@ -129,6 +134,8 @@ class FluidSystem:
     n_steps: int = 0
     wall_time: float = 0.0
     extra: dict = field(default_factory=dict)
+    tank_size: np.ndarray | None = None
+    open_top: bool = True
 
     def __post_init__(self):
         p = self.params
@@ -164,6 +171,9 @@ class FluidSystem:
         self.fluid_acc = np.zeros((n, 3), REAL)
         self.n_excluded = 0
         self.excluded_by = {"top": 0, "wall": 0, "density": 0}  # set by the run's guard
+        self.penetration = imp.new_counters()
+        if self.tank_size is not None:
+            self.tank_size = np.asarray(self.tank_size, REAL).reshape(3)
         self.grid = CellGrid.covering(self.domain_lo, self.domain_hi, 2.0 * self.h)
         if self.bound_rho is None:
             self.bound_rho = self._initial_bound_rho()
@@ -362,11 +372,27 @@ class FluidSystem:
             self.resort_fluid()
         t0 = time.perf_counter()
         dt = symplectic_step(self)
+        self.impermeable_walls()
         self.wall_time += time.perf_counter() - t0
         self.t += dt
         self.n_steps += 1
         self.check_finite()
         return dt
+
+    def impermeable_walls(self):
+        """Fluid particles behind the tank's planes back onto them, their inward velocity removed
+        (:mod:`sphidem.sph.impermeability`); counted in ``penetration``. Returns whether any
+        particle was moved."""
+        if self.tank_size is None or not self.params.impermeable or self.n_fluid == 0:
+            return False
+        n = self.n_fluid
+        buf = getattr(self, "_imp_buf", None)
+        if buf is None or buf[0].shape[0] != n:
+            buf = self._imp_buf = (np.empty(n, REAL), np.empty((n, 3), REAL))
+        depth, dv = buf
+        threads_for(self.params.parallel, imp.tank_planes, self.fluid_x, self.fluid_v, self.tank_size,
+                    bool(self.open_top), imp.MARGIN * self.params.dp, depth, dv)
+        return imp.tally(self.penetration, "wall", depth, dv, self.fluid_mass, self.fluid_rho)
 
     def run(self, t_end, callbacks=(), max_steps=None):
         """Step until ``t ≥ t_end`` (s), calling each ``callback(system)`` at t=0 and after every

@@ -1,0 +1,210 @@
+"""Impermeable solids: no fluid particle behind a tank wall's surface or inside a grain.
+
+An mDBC boundary particle takes the density of the fluid at its ghost node, mirrored across the
+surface into the water (English et al. 2022); it does not see a fluid particle that comes close
+to the particle itself. A fluid particle that reaches the first layer of boundary particles
+(pushed by gravity in a thin layer, at an impact, squeezed between two solids) therefore meets
+no pressure that grows as it goes on, and passes through the wall: measured in
+``docs/validation/leaks`` (with DBC the wall particles' own density rises as fluid approaches
+them, and the water stays about dp/2 further out).
+
+The condition the surface must hold is impermeability, (v − v_s)·n ≥ 0 on the surface. After
+each step, a fluid particle found behind a solid's exact surface (the tank's planes; a grain's
+level set φ > 0) is put back onto the surface along its normal n (pointing into the fluid), and
+its velocity relative to the surface loses its normal component if that points into the solid
+(a perfectly inelastic contact, :func:`surface_contact`). The momentum it loses goes to the
+grain (:mod:`sphidem.coupling.coupled_step`); a tank wall takes it. Every correction is counted
+with the volume of water it moves back across the surface, the depth and the impulse (``FluidSystem.penetration``,
+in ``leaks.csv`` and ``summary.json``), so that the correction is seen, not hidden.
+DualSPHysics 5.4 has a velocity control with the same purpose (``NoPenetration``, for its
+mDBC slip modes). ``sph.impermeable = false`` turns it off.
+"""
+
+import math
+
+import numba
+import numpy as np
+from numba import prange
+
+from ..grains.levelset_kernels import phi_grad_flat
+from ..precision import JIT, JIT_PARALLEL, REAL
+
+MARGIN = 1e-4
+"""A corrected particle ends this fraction of dp outside the surface, so that round-off and the
+surface's curvature leave it strictly outside (φ < 0)."""
+
+COUNTERS = ("wall_corrections", "wall_volume", "wall_impulse", "grain_corrections", "grain_volume",
+            "grain_impulse", "grain_impulse_x", "grain_impulse_y", "grain_impulse_z", "max_depth")
+"""``FluidSystem.penetration`` keys: corrections (particle-steps); the volume of water moved back
+across the surface, Σ (m/ρ)^⅔·depth (a particle's cross-section times how far it had crossed,
+m³); the impulse Σ m|Δv| (N·s); the deepest correction (m); per tank walls and grains; and the
+net impulse the grains received, −Σ m Δv (N·s, x y z)."""
+
+
+@numba.njit(**JIT)
+def surface_contact(depth, nx, ny, nz, ux, uy, uz):
+    """A fluid particle ``depth`` ≥ 0 behind a surface with unit normal n (into the fluid), with
+    velocity u = v − v_s relative to the surface: returns the shift depth·n of its position and
+    the change −min(u·n, 0) n of its velocity (the normal approach removed, the rest kept)."""
+    un = ux * nx + uy * ny + uz * nz
+    c = -min(un, 0.0)
+    return depth * nx, depth * ny, depth * nz, c * nx, c * ny, c * nz
+
+
+@numba.njit(**JIT_PARALLEL)
+def tank_planes(x, v, size, open_top, margin, depth, dv):
+    """Impermeable tank walls, the planes 0 and ``size`` of each axis (no top plane when
+    ``open_top``; above an open top's height the side planes do not reach). Corrects x, v in
+    place; ``depth`` (N,) m and ``dv`` (N, 3) m/s receive each particle's correction (0 if none)."""
+    top = size[2]
+    for i in prange(x.shape[0]):
+        d = 0.0
+        dv0 = 0.0
+        dv1 = 0.0
+        dv2 = 0.0
+        sides = (not open_top) or x[i, 2] <= top
+        for a in range(3):
+            lo = x[i, a] < 0.0
+            hi = x[i, a] > size[a] and (sides if a < 2 else not open_top)
+            if lo or hi:
+                n = 1.0 if lo else -1.0
+                da = -x[i, a] if lo else x[i, a] - size[a]
+                sx, sy, sz, cx, cy, cz = surface_contact(da + margin, n if a == 0 else 0.0,
+                                                         n if a == 1 else 0.0, n if a == 2 else 0.0,
+                                                         v[i, 0], v[i, 1], v[i, 2])
+                x[i, 0] += sx
+                x[i, 1] += sy
+                x[i, 2] += sz
+                v[i, 0] += cx
+                v[i, 1] += cy
+                v[i, 2] += cz
+                dv0 += cx
+                dv1 += cy
+                dv2 += cz
+                d = max(d, da)
+        depth[i] = d
+        dv[i, 0] = dv0
+        dv[i, 1] = dv1
+        dv[i, 2] = dv2
+
+
+class GrainBins:
+    """Grains binned by centre on a grid of cells no smaller than the largest bounding diameter:
+    a point inside a grain's bounding sphere lies in that grain's cell or a neighbouring one."""
+
+    def __init__(self, centres, radius):
+        centres = np.asarray(centres, REAL).reshape(-1, 3)
+        rmax = float(np.max(radius)) if len(radius) else 1.0
+        self.cell = 2.0 * rmax
+        self.lo = (centres.min(axis=0) - self.cell) if len(centres) else np.zeros(3, REAL)
+        span = (centres.max(axis=0) + self.cell - self.lo) if len(centres) else np.ones(3, REAL)
+        self.dims = np.maximum(np.ceil(span / self.cell).astype(np.int64), 1)
+        idx = np.floor((centres - self.lo) / self.cell).astype(np.int64)
+        flat = idx[:, 0] + self.dims[0] * (idx[:, 1] + self.dims[1] * idx[:, 2])
+        self.order = np.argsort(flat, kind="stable").astype(np.int64)
+        ncell = int(np.prod(self.dims))
+        self.start = np.searchsorted(flat[self.order], np.arange(ncell + 1)).astype(np.int64)
+
+
+@numba.njit(**JIT_PARALLEL)
+def grain_surfaces(x, v, gx, gv, gw, rot, shape_of, radius, phi_flat, phi_start, phi_dims,
+                   phi_origin, phi_inv_h, bins_lo, bins_cell, bins_dims, bins_start, bins_order,
+                   margin, depth, who, dv):
+    """Impermeable grains: a fluid particle with φ > 0 in a grain's level set goes onto that
+    surface along n = −∇φ/|∇φ| (world frame), and its velocity relative to the surface
+    v_s = v_G + ω × (x − x_G) loses its inward normal part. Up to two passes, for a particle
+    squeezed between two grains. Corrects x, v in place; ``depth`` (N, 2) m, ``who`` (N, 2) grain
+    (−1: none) and ``dv`` (N, 2, 3) m/s receive each pass's correction."""
+    inv_cell = 1.0 / bins_cell
+    for i in prange(x.shape[0]):
+        for p in range(2):
+            depth[i, p] = 0.0
+            who[i, p] = -1
+            dv[i, p, 0] = 0.0
+            dv[i, p, 1] = 0.0
+            dv[i, p, 2] = 0.0
+        for p in range(2):
+            cx = int(math.floor((x[i, 0] - bins_lo[0]) * inv_cell))
+            cy = int(math.floor((x[i, 1] - bins_lo[1]) * inv_cell))
+            cz = int(math.floor((x[i, 2] - bins_lo[2]) * inv_cell))
+            best = 0.0
+            bg = -1
+            bnx = 0.0
+            bny = 0.0
+            bnz = 0.0
+            for zz in range(max(cz - 1, 0), min(cz + 1, bins_dims[2] - 1) + 1):
+                for yy in range(max(cy - 1, 0), min(cy + 1, bins_dims[1] - 1) + 1):
+                    for xx in range(max(cx - 1, 0), min(cx + 1, bins_dims[0] - 1) + 1):
+                        c = xx + bins_dims[0] * (yy + bins_dims[1] * zz)
+                        for m in range(bins_start[c], bins_start[c + 1]):
+                            k = bins_order[m]
+                            rx = x[i, 0] - gx[k, 0]
+                            ry = x[i, 1] - gx[k, 1]
+                            rz = x[i, 2] - gx[k, 2]
+                            if rx * rx + ry * ry + rz * rz >= radius[k] * radius[k]:
+                                continue
+                            # body frame: r_body = Rᵀ r
+                            bx = rot[k, 0, 0] * rx + rot[k, 1, 0] * ry + rot[k, 2, 0] * rz
+                            by = rot[k, 0, 1] * rx + rot[k, 1, 1] * ry + rot[k, 2, 1] * rz
+                            bz = rot[k, 0, 2] * rx + rot[k, 1, 2] * ry + rot[k, 2, 2] * rz
+                            s = shape_of[k]
+                            phi, g0, g1, g2 = phi_grad_flat(phi_flat, phi_start[s], phi_dims[s, 0],
+                                                            phi_dims[s, 1], phi_dims[s, 2],
+                                                            phi_origin[s, 0], phi_origin[s, 1],
+                                                            phi_origin[s, 2], phi_inv_h[s], bx, by, bz)
+                            gn = math.sqrt(g0 * g0 + g1 * g1 + g2 * g2)
+                            if phi <= 0.0 or gn == 0.0:
+                                continue
+                            d = phi / gn
+                            if d > best:
+                                best = d
+                                bg = k
+                                # n = −R ∇φ / |∇φ|, out of the grain into the fluid
+                                bnx = -(rot[k, 0, 0] * g0 + rot[k, 0, 1] * g1 + rot[k, 0, 2] * g2) / gn
+                                bny = -(rot[k, 1, 0] * g0 + rot[k, 1, 1] * g1 + rot[k, 1, 2] * g2) / gn
+                                bnz = -(rot[k, 2, 0] * g0 + rot[k, 2, 1] * g1 + rot[k, 2, 2] * g2) / gn
+            if bg < 0:
+                break
+            rx = x[i, 0] - gx[bg, 0]
+            ry = x[i, 1] - gx[bg, 1]
+            rz = x[i, 2] - gx[bg, 2]
+            svx = gv[bg, 0] + gw[bg, 1] * rz - gw[bg, 2] * ry
+            svy = gv[bg, 1] + gw[bg, 2] * rx - gw[bg, 0] * rz
+            svz = gv[bg, 2] + gw[bg, 0] * ry - gw[bg, 1] * rx
+            sx, sy, sz, ax, ay, az = surface_contact(best + margin, bnx, bny, bnz,
+                                                     v[i, 0] - svx, v[i, 1] - svy, v[i, 2] - svz)
+            x[i, 0] += sx
+            x[i, 1] += sy
+            x[i, 2] += sz
+            v[i, 0] += ax
+            v[i, 1] += ay
+            v[i, 2] += az
+            depth[i, p] = best
+            who[i, p] = bg
+            dv[i, p, 0] = ax
+            dv[i, p, 1] = ay
+            dv[i, p, 2] = az
+
+
+def new_counters():
+    """Zeroed ``FluidSystem.penetration`` counters (:data:`COUNTERS`)."""
+    return {k: 0.0 for k in COUNTERS}
+
+
+def tally(counters, prefix, depth, dv, mass, rho):
+    """Add the corrections of one pass (depth (N,) or (N, k) m, dv (N, 3) or (N, k, 3) m/s) to
+    ``counters`` under ``prefix`` ("wall" or "grain"); returns whether there was any."""
+    hit = depth > 0.0
+    if not hit.any():
+        return False
+    area = (mass / rho) ** (2.0 / 3.0)
+    area = area[:, None] if depth.ndim == 2 else area
+    counters[f"{prefix}_corrections"] += float(hit.sum())
+    counters[f"{prefix}_volume"] += float(np.sum(area * depth))
+    counters[f"{prefix}_impulse"] += float(mass * np.sum(np.linalg.norm(dv, axis=-1)))
+    if prefix == "grain":
+        net = -mass * dv.reshape(-1, 3).sum(axis=0)
+        for a, k in enumerate("xyz"):
+            counters[f"grain_impulse_{k}"] += float(net[a])
+    counters["max_depth"] = max(counters["max_depth"], float(depth.max()))
+    return True

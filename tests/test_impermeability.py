@@ -1,0 +1,119 @@
+"""Impermeable walls and grains (sphidem.sph.impermeability): the correction against positions
+and velocities whose answer is known, momentum conservation with a grain, and a small dam break
+into a grain on the floor that must not put water inside it or behind a wall."""
+
+import csv
+
+import numpy as np
+import pytest
+
+from sphidem.run import simulation
+from sphidem.run.leaks import inside_grains
+from sphidem.sph import impermeability as imp
+
+from test_coupling import prepared, sphere
+
+
+def test_tank_planes_put_particles_back_and_stop_their_approach():
+    size = np.array([0.5, 0.1, 0.2])
+    x = np.array([[0.1, 0.05, -0.003],    # below the floor, falling and sliding
+                  [0.2, 0.05, 0.05],      # inside: untouched
+                  [-0.002, 0.104, 0.1],   # behind two walls (x = 0, y = W), leaving x = 0 already
+                  [0.52, 0.05, 0.25]])    # over a side wall's top (open): left through the top
+    v = np.array([[0.3, 0.0, -0.5], [1.0, 2.0, 3.0], [0.4, 0.2, 0.0], [1.0, 0.0, -1.0]])
+    x1, v1 = x.copy(), v.copy()
+    depth, dv = np.empty(4), np.empty((4, 3))
+    imp.tank_planes(x1, v1, size, True, 1e-6, depth, dv)
+    np.testing.assert_allclose(x1[0], [0.1, 0.05, 1e-6], atol=1e-15)
+    np.testing.assert_allclose(v1[0], [0.3, 0.0, 0.0])          # the tangential part kept
+    assert np.array_equal(x1[1], x[1]) and np.array_equal(v1[1], v[1])
+    np.testing.assert_allclose(x1[2], [1e-6, 0.1 - 1e-6, 0.1], atol=1e-15)
+    np.testing.assert_allclose(v1[2], [0.4, 0.0, 0.0])          # moving out of x = 0: kept
+    assert np.array_equal(x1[3], x[3]) and np.array_equal(v1[3], v[3])
+    np.testing.assert_allclose(depth, [0.003, 0.0, 0.004, 0.0], atol=1e-15)
+    np.testing.assert_allclose(dv[0], [0.0, 0.0, 0.5])
+    counters = imp.new_counters()
+    imp.tally(counters, "wall", depth, dv, 1e-3, np.full(4, 1000.0))
+    assert counters["wall_corrections"] == 2
+    assert counters["wall_volume"] == pytest.approx(1e-4 * (0.003 + 0.004))  # (m/ρ)^⅔ = (1e-6 m³)^⅔
+    assert counters["wall_impulse"] == pytest.approx(1e-3 * (0.5 + 0.2))
+    assert counters["max_depth"] == pytest.approx(0.004)
+
+
+def test_a_particle_inside_a_grain_goes_out_and_the_grain_takes_its_momentum(tmp_path):
+    case, source, scene, run_dir = prepared(tmp_path, sphere(1500.0, 0.05, radius=0.02), boundary="mdbc")
+    run = simulation.Run(case, source, scene, run_dir)
+    f, st, coupled = run.fluid, run.state, run.coupled
+    m, M = f.fluid_mass, run.model.grain_mass[0]
+    st.v[0] = [0.1, 0.0, -0.2]
+    c = st.x[0].copy()
+    e = np.array([0.6, 0.0, 0.8])                  # radial direction
+    f.fluid_x[0] = c + 0.016 * e                   # 4 mm inside the R = 20 mm sphere
+    f.fluid_v[0] = -1.0 * e + [0.0, 0.3, 0.0]      # moving in at 1 m/s, and along the surface
+    p_before = m * f.fluid_v.sum(axis=0) + M * st.v[0]
+    coupled.impermeable_grains()
+    inside, _ = inside_grains(f.fluid_x, run.model, st)
+    assert not inside.any()
+    r = np.linalg.norm(f.fluid_x[0] - c)
+    assert r == pytest.approx(0.02, abs=1.5e-3)    # on the surface, to the level set's accuracy
+    # relative to the surface's own velocity (the grain's, after the impulse) it no longer approaches
+    n = (f.fluid_x[0] - c) / r
+    u = f.fluid_v[0] - (st.v[0] + np.cross(st.omega[0], f.fluid_x[0] - c))
+    assert u @ n >= -1e-9 * np.linalg.norm(u) - 0.02  # the impulse moved the grain a little
+    assert f.fluid_v[0][1] == pytest.approx(0.3, abs=0.05)  # the tangential motion mostly kept
+    np.testing.assert_allclose(m * f.fluid_v.sum(axis=0) + M * st.v[0], p_before, atol=1e-12)
+    assert f.penetration["grain_corrections"] == 1
+    assert f.penetration["max_depth"] == pytest.approx(0.004, abs=1.5e-3)
+
+
+DAM_BREAK_ON_A_GRAIN = """
+[case]
+name = "{name}"
+t_end = 0.35
+[output]
+every = 0.01
+vtk = false
+leaks = true
+[domain]
+size = [0.3, 0.06, 0.16]
+[fluid]
+density = 1000.0
+dp = 0.01
+blocks = [{{ min = [0.0, 0.0, 0.0], max = [0.1, 0.06, 0.12] }}]
+[sph]
+boundary = "mdbc"
+impermeable = {impermeable}
+[dem]
+kn = 1.0e4
+kt = 9.0e3
+restitution = 0.3
+[[grains]]
+shape = "box"
+size = [0.04, 0.04, 0.04]
+density = 1250.0
+node_count = 150
+position = [0.2, 0.03, 0.0201]
+"""
+
+
+def _dam_break_on_a_grain(tmp_path, impermeable):
+    name = f"grain-{impermeable}"
+    path = tmp_path / f"{name}.toml"
+    path.write_text(DAM_BREAK_ON_A_GRAIN.format(name=name, impermeable=str(impermeable).lower()))
+    summary = simulation.start(*simulation.prepare(str(path), out=str(tmp_path / name)))
+    assert summary["status"] == "completed", summary["message"]
+    return list(csv.DictReader(open(tmp_path / name / "leaks.csv"))), summary
+
+
+@pytest.mark.slow
+def test_a_dam_break_puts_no_water_into_a_grain_on_the_floor(tmp_path):
+    # mDBC, dp = 10 mm, a 40 mm box of 1250 kg/m³ on the floor struck by a 0.12 m column. Without
+    # the correction water enters the box and goes behind the walls (the run below with it off
+    # shows that this case can fail); with it, none at any output time, and nothing is excluded.
+    rows, summary = _dam_break_on_a_grain(tmp_path, True)
+    assert max(int(r["inside_grain"]) for r in rows) == 0
+    assert max(int(r["behind_wall"]) for r in rows) == 0
+    assert summary["fluid_excluded"] == 0
+    assert summary["impermeability"]["grain_corrections"] > 0   # the grain was reached
+    off, _ = _dam_break_on_a_grain(tmp_path, False)
+    assert max(int(r["inside_grain"]) + int(r["behind_wall"]) for r in off) > 0
