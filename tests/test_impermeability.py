@@ -51,7 +51,7 @@ def test_a_particle_inside_a_grain_goes_out_and_the_grain_takes_its_momentum(tmp
     f.fluid_x[0] = c + 0.016 * e                   # 4 mm inside the R = 20 mm sphere
     f.fluid_v[0] = -1.0 * e + [0.0, 0.3, 0.0]      # moving in at 1 m/s, and along the surface
     p_before = m * f.fluid_v.sum(axis=0) + M * st.v[0]
-    coupled.impermeable_grains()
+    coupled.impermeable_solids()
     inside, _ = inside_grains(f.fluid_x, run.model, st)
     assert not inside.any()
     r = np.linalg.norm(f.fluid_x[0] - c)
@@ -117,3 +117,25 @@ def test_a_dam_break_puts_no_water_into_a_grain_on_the_floor(tmp_path):
     assert summary["impermeability"]["grain_corrections"] > 0   # the grain was reached
     off, _ = _dam_break_on_a_grain(tmp_path, False)
     assert max(int(r["inside_grain"]) + int(r["behind_wall"]) for r in off) > 0
+
+
+def test_conforming_shell_puts_the_first_layer_dp_half_under_the_surface():
+    # sph.grain_lattice = "surface": on a sphere of R = 4.3 dp the lattice's first layer lies
+    # from 0.21 to 0.73 dp under the surface; moved onto φ = dp/2 it lies there to the level
+    # set's accuracy, and the particles per unit area stay those of the lattice (same count).
+    from sphidem.coupling.grain_particles import sample_shell
+    from sphidem.grains.shapes import sphere as sphere_shape
+
+    dp = 0.01
+    shape = sphere_shape(0.043, 1500.0)
+    plain = sample_shell(shape, dp, 2)
+    conf = sample_shell(shape, dp, 2, conform=True)
+    assert len(conf.x) == len(plain.x)
+    r = np.linalg.norm(conf.x, axis=1)
+    first = r > 0.043 - dp
+    phi_plain = 0.043 - np.linalg.norm(plain.x, axis=1)
+    assert np.ptp(phi_plain[phi_plain < dp]) > 0.4 * dp  # 0.21-0.73 dp on this lattice
+    np.testing.assert_allclose(0.043 - r[first], 0.5 * dp, atol=0.03 * dp)
+    np.testing.assert_allclose(0.043 - r[~first], 1.5 * dp, atol=0.03 * dp)
+    # the ghost is the mirror image across the surface: at φ = −dp/2
+    np.testing.assert_allclose(np.linalg.norm(conf.ghost[first], axis=1) - 0.043, 0.5 * dp, atol=0.03 * dp)

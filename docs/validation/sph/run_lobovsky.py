@@ -44,7 +44,7 @@ def main():
         sensors = ", ".join(f'{{ name = "sensor{i + 1}", point = [{x:.6g}, {MID_Y}, {z}] }}'
                             for i, z in enumerate(SENSOR_Z))
         sets = [f'sph.boundary="{a.boundary}"', f"probes.pressure=[{sensors}]", f"probes.every={a.probe_dt}",
-                "output.vtk_times=[0.0, 0.25, 0.5, 0.75, 1.0]", "run.parallel=false"]
+                "output.vtk_times=[0.0, 0.25, 0.5, 0.75, 1.0]", "run.parallel=false", "output.leaks=true"]
         case, source, scene, run_dir = simulation.prepare("dam-break", sets, dp=a.dp, t_end=a.t_end,
                                                           out=str(run_dir), parallel=False)
         summary = simulation.start(case, source, scene, run_dir, parallel=False)
@@ -53,6 +53,8 @@ def main():
     if summary["status"] != "completed":
         raise SystemExit(f"{run_dir}: {summary['status']}: {summary.get('message', '')}")
     shutil.copy(run_dir / "probes.csv", HERE / f"{tag}_probes.csv")
+    if (run_dir / "leaks.csv").exists():
+        shutil.copy(run_dir / "leaks.csv", HERE.parent / "leaks" / "after" / f"dam-break_{a.boundary}_{a.dp * 1000:g}mm.csv")
     (HERE / f"{tag}_summary.json").write_text(json.dumps(summary, indent=2))
 
 

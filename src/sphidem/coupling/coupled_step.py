@@ -35,20 +35,21 @@ class CoupledSystem:
     """A :class:`~sphidem.sph.FluidSystem` and a DEM (solver + state) stepped together."""
 
     def __init__(self, fluid, dem_solver, dem_state, n_layers: int, ghost_in_solid: str = "mirror",
-                 tank_size=None, open_top: bool = True, lattice_pose=None):
+                 tank_size=None, open_top: bool = True, lattice_pose=None, conform: bool = False):
         """``ghost_in_solid``: "mirror" or "particle", where an mDBC particle whose ghost node lies
         inside another solid interpolates (:mod:`sphidem.coupling.covered_ghosts`);
         ``tank_size``/``open_top``: the tank, for the grains' ghosts behind its walls;
         ``lattice_pose``: (x (G, 3), q (G, 4)), the initial poses at which each grain's boundary
         particles are sampled on the tank's lattice (None: the body-frame lattice per shape;
-        :mod:`sphidem.coupling.grain_particles`)."""
+        :mod:`sphidem.coupling.grain_particles`); ``conform``: each layer moved onto its level
+        φ = (k + ½)dp (:func:`~sphidem.coupling.grain_particles.sample_shell`)."""
         self.fluid = fluid
         self.dem = dem_solver
         self.state = dem_state
         model = dem_solver.model
         dp = fluid.params.dp
         if lattice_pose is None:
-            shells = [sample_shell(s, dp, n_layers) for s in model.shapes]
+            shells = [sample_shell(s, dp, n_layers, conform=conform) for s in model.shapes]
         else:
             x0, rot0 = lattice_pose[0], rotation_matrices(np.asarray(lattice_pose[1], REAL))
         body_x, body_n, body_g, grain = [], [], [], []
@@ -144,38 +145,38 @@ class CoupledSystem:
             self._saved = None
         self.advance_grains(dt)
         if self.fluid.params.impermeable:
-            # a particle squeezed between a grain and a wall may be put from one into the other:
-            # alternate until neither moves anyone (a few passes; the wedge opens in a step or two)
-            for _ in range(3):
-                if not (self.impermeable_grains() | self.fluid.impermeable_walls()):
-                    break
+            self.impermeable_solids()
         self.place_particles()
         self.fluid._bound_list = None
         return dt
 
-    def impermeable_grains(self) -> None:
-        """Fluid particles inside a grain (φ > 0) back onto its surface, their inward velocity
-        relative to it removed; the momentum they lose, m Δv, goes to the grain as an impulse
-        (and its moment about the centre), so that the pair conserves momentum. Returns whether
-        any particle was moved."""
+    def impermeable_solids(self) -> bool:
+        """Fluid particles inside a grain (φ > 0) or behind a tank wall back onto the surface, their
+        inward velocity relative to it removed (:func:`sphidem.sph.impermeability.solid_surfaces`);
+        the momentum they lose to a grain, m Δv, goes to the grain as an impulse (and its moment
+        about the centre), so that the pair conserves momentum. Returns whether any particle
+        was moved."""
         f, s, model = self.fluid, self.state, self.dem.model
         n = f.n_fluid
         if n == 0 or model.n_grains == 0:
-            return False
+            return f.impermeable_walls()
         buf = getattr(self, "_imp_buf", None)
         if buf is None or buf[0].shape[0] != n:
-            buf = self._imp_buf = (np.empty((n, 2), REAL), np.empty((n, 2), INDEX), np.empty((n, 2, 3), REAL))
-        depth, who, dv = buf
+            buf = self._imp_buf = (np.empty((n, 3), REAL), np.empty((n, 3), INDEX), np.empty((n, 3, 3), REAL),
+                                   np.empty(n, REAL), np.empty((n, 3), REAL))
+        depth, who, dv, wall_depth, wall_dv = buf
         bins = imp.GrainBins(s.x, model.grain_radius)
         rot = rotation_matrices(s.q)
-        threads_for(f.params.parallel, imp.grain_surfaces, f.fluid_x, f.fluid_v, s.x, s.v, s.omega, rot,
+        size = np.asarray(self.tank_size if self.tank_size is not None else np.zeros(3), REAL)
+        threads_for(f.params.parallel, imp.solid_surfaces, f.fluid_x, f.fluid_v, s.x, s.v, s.omega, rot,
                     model.grain_shape, model.grain_radius, model.phi_flat, model.phi_start, model.phi_dims,
                     model.phi_origin, model.phi_inv_h, bins.lo, bins.cell, bins.dims, bins.start, bins.order,
-                    imp.MARGIN * f.params.dp, depth, who, dv)
+                    self.tank_size is not None, size, bool(self.open_top), imp.MARGIN * f.params.dp, depth, who, dv, wall_depth, wall_dv)
+        walls = imp.tally(f.penetration, "wall", wall_depth, wall_dv, f.fluid_mass, f.fluid_rho)
         hit = who >= 0
         if not hit.any():
-            return False
-        imp.tally(f.penetration, "grain", depth, dv, f.fluid_mass, f.fluid_rho)
+            return walls
+        imp.tally(f.penetration, "grain", np.where(hit, depth, 0.0), dv, f.fluid_mass, f.fluid_rho)
         i, p = np.nonzero(hit)
         g = who[i, p]
         j = -f.fluid_mass * dv[i, p]  # the impulse on the grain

@@ -35,10 +35,17 @@ class ShellParticles:
     ghost: np.ndarray
 
 
-def sample_shell(shape: GrainShape, dp: float, n_layers: int, centre=None, rot=None) -> ShellParticles:
+def sample_shell(shape: GrainShape, dp: float, n_layers: int, centre=None, rot=None,
+                 conform: bool = False) -> ShellParticles:
     """Lattice points with 0 ≤ φ ≤ n_layers·dp, in the body frame: the lattice (i + ½)dp of the
     body frame, or, given the grain's pose (``centre`` (3,), ``rot`` (3, 3) body → world), the
-    tank's lattice (i + ½)dp around it, mapped into the body frame r = Rᵀ(x − x_G)."""
+    tank's lattice (i + ½)dp around it, mapped into the body frame r = Rᵀ(x − x_G).
+
+    ``conform``: each point of layer k = ⌊φ/dp⌋ moves along the normal onto the level φ = (k + ½)dp,
+    so that the first layer lies dp/2 under the surface everywhere, as on the tank's walls (the
+    mDBC convention); on the lattice a curved surface's first layer lies anywhere from 0 to dp
+    under it, and the water can come up to dp/2 into the grain where it lies deep. Projecting a
+    slab of thickness dp onto its mid-level keeps the number of points per unit area."""
     r = shape.bounding_radius + dp
     n = int(math.ceil(r / dp))
     if centre is None:
@@ -53,6 +60,12 @@ def sample_shell(shape: GrainShape, dp: float, n_layers: int, centre=None, rot=N
     phi, grad = shape.phi_grad(pts)
     keep = (phi >= 0.0) & (phi <= n_layers * dp)
     pts, phi, grad = pts[keep], phi[keep], grad[keep]
+    if conform:
+        target = (np.minimum(np.floor(phi / dp), n_layers - 1) + 0.5) * dp
+        for _ in range(3):  # Newton on φ along ∇φ (|∇φ| ≈ 1): a few passes for curved levels
+            g2 = np.maximum(np.einsum("ij,ij->i", grad, grad), 1e-30)
+            pts = pts + ((target - phi) / g2)[:, None] * grad
+            phi, grad = shape.phi_grad(pts)
     normal = -grad / np.maximum(np.linalg.norm(grad, axis=1), 1e-30)[:, None]
     ghost = pts + 2.0 * phi[:, None] * normal
     return ShellParticles(np.ascontiguousarray(pts, REAL), np.ascontiguousarray(normal, REAL),

@@ -34,8 +34,9 @@ equation in both directions (fluid pass and boundary pass), and keep continuity 
 viscosity. That test alone ("hydrostatic") misjudges impacts: the fluid around a ghost node is
 often in tension on average (ρ_S < ρ0) while the fluid particle arriving at the wall is
 compressed to tens of kPa, and with its wall neighbours dry nothing stops it (a block thrown
-on the floor at 3 m/s falls through it, ``tests/sph/test_sph_impact.py``; the likely cause
-of the wall leaks in the dam-break-grains runs, see ``docs/coupling.md``). The default, **"pressure"**, therefore
+on the floor at 3 m/s falls through it, ``tests/sph/test_sph_impact.py``). What remains of
+the leaks with mDBC, that a boundary particle does not see fluid near itself, only near its
+ghost, is taken back by the impermeability correction (:mod:`sphidem.sph.impermeability`). The default, **"pressure"**, therefore
 keeps every wall neighbour of a fluid particle whose pressure exceeds the hydrostatic pressure
 one kernel support deep, P_a > ρ0 g·2h, in the pressure term (the same pair rule in the
 boundary pass, so that the action equals the reaction): in still water only particles within

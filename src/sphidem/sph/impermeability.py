@@ -106,84 +106,175 @@ class GrainBins:
         self.start = np.searchsorted(flat[self.order], np.arange(ncell + 1)).astype(np.int64)
 
 
+@numba.njit(**JIT)
+def _deepest_grains(px, py, pz, gx, rot, shape_of, radius, phi_flat, phi_start, phi_dims, phi_origin,
+                    phi_inv_h, bins_lo, inv_cell, bins_dims, bins_start, bins_order):
+    """The two grains the point lies deepest inside (φ > 0): (k1, d1, n1x, n1y, n1z, k2, d2, n2x,
+    n2y, n2z), depth d = φ/|∇φ| (m), n = −R∇φ/|∇φ| into the fluid; k = −1 where none."""
+    cx = int(math.floor((px - bins_lo[0]) * inv_cell))
+    cy = int(math.floor((py - bins_lo[1]) * inv_cell))
+    cz = int(math.floor((pz - bins_lo[2]) * inv_cell))
+    k1 = -1
+    k2 = -1
+    d1 = 0.0
+    d2 = 0.0
+    n1x = n1y = n1z = 0.0
+    n2x = n2y = n2z = 0.0
+    for zz in range(max(cz - 1, 0), min(cz + 1, bins_dims[2] - 1) + 1):
+        for yy in range(max(cy - 1, 0), min(cy + 1, bins_dims[1] - 1) + 1):
+            for xx in range(max(cx - 1, 0), min(cx + 1, bins_dims[0] - 1) + 1):
+                c = xx + bins_dims[0] * (yy + bins_dims[1] * zz)
+                for m in range(bins_start[c], bins_start[c + 1]):
+                    k = bins_order[m]
+                    rx = px - gx[k, 0]
+                    ry = py - gx[k, 1]
+                    rz = pz - gx[k, 2]
+                    if rx * rx + ry * ry + rz * rz >= radius[k] * radius[k]:
+                        continue
+                    # body frame: r_body = Rᵀ r
+                    bx = rot[k, 0, 0] * rx + rot[k, 1, 0] * ry + rot[k, 2, 0] * rz
+                    by = rot[k, 0, 1] * rx + rot[k, 1, 1] * ry + rot[k, 2, 1] * rz
+                    bz = rot[k, 0, 2] * rx + rot[k, 1, 2] * ry + rot[k, 2, 2] * rz
+                    s = shape_of[k]
+                    phi, g0, g1, g2 = phi_grad_flat(phi_flat, phi_start[s], phi_dims[s, 0], phi_dims[s, 1],
+                                                    phi_dims[s, 2], phi_origin[s, 0], phi_origin[s, 1],
+                                                    phi_origin[s, 2], phi_inv_h[s], bx, by, bz)
+                    gn = math.sqrt(g0 * g0 + g1 * g1 + g2 * g2)
+                    if phi <= 0.0 or gn == 0.0:
+                        continue
+                    d = phi / gn
+                    nx = -(rot[k, 0, 0] * g0 + rot[k, 0, 1] * g1 + rot[k, 0, 2] * g2) / gn
+                    ny = -(rot[k, 1, 0] * g0 + rot[k, 1, 1] * g1 + rot[k, 1, 2] * g2) / gn
+                    nz = -(rot[k, 2, 0] * g0 + rot[k, 2, 1] * g1 + rot[k, 2, 2] * g2) / gn
+                    if d > d1:
+                        k2, d2, n2x, n2y, n2z = k1, d1, n1x, n1y, n1z
+                        k1, d1, n1x, n1y, n1z = k, d, nx, ny, nz
+                    elif d > d2:
+                        k2, d2, n2x, n2y, n2z = k, d, nx, ny, nz
+    return k1, d1, n1x, n1y, n1z, k2, d2, n2x, n2y, n2z
+
+
+@numba.njit(**JIT)
+def _deepest_plane(px, py, pz, size, open_top):
+    """The tank plane the point lies deepest behind: (depth (m), n into the tank); depth 0 if none."""
+    sides = (not open_top) or pz <= size[2]
+    d = 0.0
+    nx = ny = nz = 0.0
+    if -px > d:
+        d, nx, ny, nz = -px, 1.0, 0.0, 0.0
+    if sides and px - size[0] > d:
+        d, nx, ny, nz = px - size[0], -1.0, 0.0, 0.0
+    if -py > d:
+        d, nx, ny, nz = -py, 0.0, 1.0, 0.0
+    if sides and py - size[1] > d:
+        d, nx, ny, nz = py - size[1], 0.0, -1.0, 0.0
+    if -pz > d:
+        d, nx, ny, nz = -pz, 0.0, 0.0, 1.0
+    if not open_top and pz - size[2] > d:
+        d, nx, ny, nz = pz - size[2], 0.0, 0.0, -1.0
+    return d, nx, ny, nz
+
+
+@numba.njit(**JIT)
+def _surface_velocity(k, px, py, pz, gx, gv, gw):
+    rx = px - gx[k, 0]
+    ry = py - gx[k, 1]
+    rz = pz - gx[k, 2]
+    return (gv[k, 0] + gw[k, 1] * rz - gw[k, 2] * ry, gv[k, 1] + gw[k, 2] * rx - gw[k, 0] * rz,
+            gv[k, 2] + gw[k, 0] * ry - gw[k, 1] * rx)
+
+
 @numba.njit(**JIT_PARALLEL)
-def grain_surfaces(x, v, gx, gv, gw, rot, shape_of, radius, phi_flat, phi_start, phi_dims,
+def solid_surfaces(x, v, gx, gv, gw, rot, shape_of, radius, phi_flat, phi_start, phi_dims,
                    phi_origin, phi_inv_h, bins_lo, bins_cell, bins_dims, bins_start, bins_order,
-                   margin, depth, who, dv):
-    """Impermeable grains: a fluid particle with φ > 0 in a grain's level set goes onto that
-    surface along n = −∇φ/|∇φ| (world frame), and its velocity relative to the surface
-    v_s = v_G + ω × (x − x_G) loses its inward normal part. Up to two passes, for a particle
-    squeezed between two grains. Corrects x, v in place; ``depth`` (N, 2) m, ``who`` (N, 2) grain
-    (−1: none) and ``dv`` (N, 2, 3) m/s receive each pass's correction."""
+                   walls, size, open_top, margin, depth, who, dv, wall_depth, wall_dv):
+    """Impermeable grains and tank planes together. A fluid particle with φ > 0 in a grain's level
+    set goes onto that surface along n = −∇φ/|∇φ| (world frame) and loses its inward velocity
+    relative to the surface, v_s = v_G + ω × (x − x_G); behind a plane, likewise with the wall at
+    rest (:func:`tank_planes`; only if ``walls``, the tank [0, ``size``]). Where it is inside two solids at once (in the lens where two grains,
+    or a grain and a wall, overlap by their contact), it moves along the sum of their normals,
+    out of the lens sideways. Up to 6 passes. Corrects x, v in place; ``depth`` (N, 3) m, ``who``
+    (N, 3) grain (−1: none) and ``dv`` (N, 3, 3) m/s receive the corrections per grain (up to three
+    grains), ``wall_depth`` (N,) and ``wall_dv`` (N, 3) those against the walls."""
     inv_cell = 1.0 / bins_cell
     for i in prange(x.shape[0]):
-        for p in range(2):
-            depth[i, p] = 0.0
-            who[i, p] = -1
-            dv[i, p, 0] = 0.0
-            dv[i, p, 1] = 0.0
-            dv[i, p, 2] = 0.0
-        for p in range(2):
-            cx = int(math.floor((x[i, 0] - bins_lo[0]) * inv_cell))
-            cy = int(math.floor((x[i, 1] - bins_lo[1]) * inv_cell))
-            cz = int(math.floor((x[i, 2] - bins_lo[2]) * inv_cell))
-            best = 0.0
-            bg = -1
-            bnx = 0.0
-            bny = 0.0
-            bnz = 0.0
-            for zz in range(max(cz - 1, 0), min(cz + 1, bins_dims[2] - 1) + 1):
-                for yy in range(max(cy - 1, 0), min(cy + 1, bins_dims[1] - 1) + 1):
-                    for xx in range(max(cx - 1, 0), min(cx + 1, bins_dims[0] - 1) + 1):
-                        c = xx + bins_dims[0] * (yy + bins_dims[1] * zz)
-                        for m in range(bins_start[c], bins_start[c + 1]):
-                            k = bins_order[m]
-                            rx = x[i, 0] - gx[k, 0]
-                            ry = x[i, 1] - gx[k, 1]
-                            rz = x[i, 2] - gx[k, 2]
-                            if rx * rx + ry * ry + rz * rz >= radius[k] * radius[k]:
-                                continue
-                            # body frame: r_body = Rᵀ r
-                            bx = rot[k, 0, 0] * rx + rot[k, 1, 0] * ry + rot[k, 2, 0] * rz
-                            by = rot[k, 0, 1] * rx + rot[k, 1, 1] * ry + rot[k, 2, 1] * rz
-                            bz = rot[k, 0, 2] * rx + rot[k, 1, 2] * ry + rot[k, 2, 2] * rz
-                            s = shape_of[k]
-                            phi, g0, g1, g2 = phi_grad_flat(phi_flat, phi_start[s], phi_dims[s, 0],
-                                                            phi_dims[s, 1], phi_dims[s, 2],
-                                                            phi_origin[s, 0], phi_origin[s, 1],
-                                                            phi_origin[s, 2], phi_inv_h[s], bx, by, bz)
-                            gn = math.sqrt(g0 * g0 + g1 * g1 + g2 * g2)
-                            if phi <= 0.0 or gn == 0.0:
-                                continue
-                            d = phi / gn
-                            if d > best:
-                                best = d
-                                bg = k
-                                # n = −R ∇φ / |∇φ|, out of the grain into the fluid
-                                bnx = -(rot[k, 0, 0] * g0 + rot[k, 0, 1] * g1 + rot[k, 0, 2] * g2) / gn
-                                bny = -(rot[k, 1, 0] * g0 + rot[k, 1, 1] * g1 + rot[k, 1, 2] * g2) / gn
-                                bnz = -(rot[k, 2, 0] * g0 + rot[k, 2, 1] * g1 + rot[k, 2, 2] * g2) / gn
-            if bg < 0:
+        for q in range(3):
+            depth[i, q] = 0.0
+            who[i, q] = -1
+            for a in range(3):
+                dv[i, q, a] = 0.0
+        wall_depth[i] = 0.0
+        wall_dv[i, 0] = 0.0
+        wall_dv[i, 1] = 0.0
+        wall_dv[i, 2] = 0.0
+        for _ in range(6):
+            k1, d1, n1x, n1y, n1z, k2, d2, n2x, n2y, n2z = _deepest_grains(
+                x[i, 0], x[i, 1], x[i, 2], gx, rot, shape_of, radius, phi_flat, phi_start, phi_dims,
+                phi_origin, phi_inv_h, bins_lo, inv_cell, bins_dims, bins_start, bins_order)
+            dw = wx = wy = wz = 0.0
+            if walls:
+                dw, wx, wy, wz = _deepest_plane(x[i, 0], x[i, 1], x[i, 2], size, open_top)
+            if k1 < 0 and dw == 0.0:
                 break
-            rx = x[i, 0] - gx[bg, 0]
-            ry = x[i, 1] - gx[bg, 1]
-            rz = x[i, 2] - gx[bg, 2]
-            svx = gv[bg, 0] + gw[bg, 1] * rz - gw[bg, 2] * ry
-            svy = gv[bg, 1] + gw[bg, 2] * rx - gw[bg, 0] * rz
-            svz = gv[bg, 2] + gw[bg, 0] * ry - gw[bg, 1] * rx
-            sx, sy, sz, ax, ay, az = surface_contact(best + margin, bnx, bny, bnz,
-                                                     v[i, 0] - svx, v[i, 1] - svy, v[i, 2] - svz)
-            x[i, 0] += sx
-            x[i, 1] += sy
-            x[i, 2] += sz
-            v[i, 0] += ax
-            v[i, 1] += ay
-            v[i, 2] += az
-            depth[i, p] = best
-            who[i, p] = bg
-            dv[i, p, 0] = ax
-            dv[i, p, 1] = ay
-            dv[i, p, 2] = az
+            # the second solid: another grain, or a wall
+            two = k2 >= 0 or (k1 >= 0 and dw > 0.0)
+            if k1 >= 0 and k2 < 0 and dw > 0.0:
+                d2, n2x, n2y, n2z = dw, wx, wy, wz
+            if not two:
+                if k1 < 0:  # a wall only
+                    d1, n1x, n1y, n1z = dw, wx, wy, wz
+                ux = n1x
+                uy = n1y
+                uz = n1z
+                step = d1 + margin
+            else:
+                ux = n1x + n2x
+                uy = n1y + n2y
+                uz = n1z + n2z
+                un = math.sqrt(ux * ux + uy * uy + uz * uz)
+                if un < 1e-6:  # exactly opposite normals: leave along the deeper one
+                    ux, uy, uz, un = n1x, n1y, n1z, 1.0
+                ux /= un
+                uy /= un
+                uz /= un
+                step = max(d1, d2) + margin
+            x[i, 0] += step * ux
+            x[i, 1] += step * uy
+            x[i, 2] += step * uz
+            # the velocity: no approach into either solid, relative to its surface
+            for side in range(2):
+                if side == 0:
+                    k, nx, ny, nz = k1, n1x, n1y, n1z
+                    if k < 0:
+                        nx, ny, nz = wx, wy, wz
+                else:
+                    if not two:
+                        break
+                    k, nx, ny, nz = k2, n2x, n2y, n2z
+                    if k < 0:
+                        nx, ny, nz = wx, wy, wz
+                sx = sy = sz = 0.0
+                if k >= 0:
+                    sx, sy, sz = _surface_velocity(k, x[i, 0], x[i, 1], x[i, 2], gx, gv, gw)
+                _, _, _, cx, cy, cz = surface_contact(0.0, nx, ny, nz, v[i, 0] - sx, v[i, 1] - sy, v[i, 2] - sz)
+                v[i, 0] += cx
+                v[i, 1] += cy
+                v[i, 2] += cz
+                dk = (d1 if side == 0 else d2)
+                if k < 0:
+                    wall_depth[i] = max(wall_depth[i], dk)
+                    wall_dv[i, 0] += cx
+                    wall_dv[i, 1] += cy
+                    wall_dv[i, 2] += cz
+                else:
+                    q = 0
+                    while q < 2 and who[i, q] >= 0 and who[i, q] != k:
+                        q += 1
+                    who[i, q] = k
+                    depth[i, q] = max(depth[i, q], dk)
+                    dv[i, q, 0] += cx
+                    dv[i, q, 1] += cy
+                    dv[i, q, 2] += cz
 
 
 def new_counters():
