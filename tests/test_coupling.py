@@ -127,7 +127,7 @@ UNWETTED_CONTACT = pytest.mark.xfail(strict=True, reason=(
     "no fluid fits between the sphere and the floor where their gap is under ~dp: the floor pressure "
     "is missing on the patch where the gap is under 0.82 dp (0.61 dp at R = 2 dp, as here), measured "
     "at dp = 10, 5 and 2.5 mm; fluid load -0.43 N, Archimedes +0.33 N; 5 % needs R/dp ~ 120 in this "
-    "tank (docs/validation/coupling/README.md)"))
+    "tank (docs/validation/pressed_sphere/README.md)"))
 
 
 @pytest.mark.slow
@@ -170,7 +170,7 @@ def test_grain_on_the_floor_misses_the_pressure_of_one_patch_at_any_depth(tmp_pa
     around the contact. Everywhere else its pressure is hydrostatic, so the patch must be the
     same at every depth: the rim gaps solved from the deficits at H = 100 and 150 mm agree
     within 2 % (measured 0.6 %; 2 % of the gap is 2 % of the deficit, about 4 % of ρ_f g V).
-    docs/validation/coupling/README.md has the study at dp = 10, 5 and 2.5 mm."""
+    docs/validation/pressed_sphere/README.md has the study at dp = 10, 5 and 2.5 mm."""
     R = 0.02
 
     def load(z, depth):

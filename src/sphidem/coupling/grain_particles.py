@@ -10,7 +10,7 @@ lattice at arbitrary offsets. "tank" takes the fluid's lattice, (i + ½)dp in th
 grain's initial pose, as DualSPHysics' GenCase fills a body: fluid and boundary particles then
 continue one lattice across the surface at the start, but a grain placed off the lattice has
 its particles up to dp/2 off its surface (:mod:`sphidem.case.fluid_scene`,
-``docs/validation/coupling/README.md``). They move rigidly with their grain by the exact transform of its pose, so the shape
+``docs/validation/floating_box/README.md``). They move rigidly with their grain by the exact transform of its pose, so the shape
 never drifts: x = x_G + R r, v = v_G + ω × (x − x_G).
 """
 

@@ -1,7 +1,7 @@
 """The fluid load on a sphere resting on the floor, against Archimedes, at several dp and depths.
 
-    .venv/bin/python docs/validation/coupling/pressed_sphere.py DP[,DP...] DEPTH[,DEPTH...] [OUT.csv] [--L=0.12] [--t-end=0.2]
-    .venv/bin/python docs/validation/coupling/pressed_sphere.py plot TABLE.csv [TABLE.csv ...] OUT.png
+    .venv/bin/python docs/validation/pressed_sphere/pressed_sphere.py DP[,DP...] DEPTH[,DEPTH...] [OUT.csv] [--L=0.12] [--t-end=0.2]
+    .venv/bin/python docs/validation/pressed_sphere/pressed_sphere.py plot TABLE.csv [TABLE.csv ...] OUT.png
 
 For each dp and still-water depth H, two runs of ``tests/test_coupling.py``'s set-up (sphere
 R = 20 mm, 3000 kg/m³, mDBC, a tank ``--L`` wide, default 0.12 m): the sphere held at mid-depth

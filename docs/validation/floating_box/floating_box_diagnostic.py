@@ -1,6 +1,6 @@
 """The floating box's draft taken apart: free-surface level, load by face, pressure under it.
 
-    .venv/bin/python docs/validation/coupling/floating_box_diagnostic.py [dp] [out_dir] [--rho=600] [--dz=0.001] [--cube]
+    .venv/bin/python docs/validation/floating_box/floating_box_diagnostic.py [dp] [out_dir] [--rho=600] [--dz=0.001] [--cube]
 
 ``SPH_EXTRA='mdbc_dry = "none"'`` (any [sph] lines) changes the scheme for a comparison.
 

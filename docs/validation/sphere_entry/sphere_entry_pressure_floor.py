@@ -1,6 +1,6 @@
 """Sphere entry with and without the pressure floor (sph.min_pressure = 0): depth, drag, cavity.
 
-    .venv/bin/python docs/validation/coupling/sphere_entry_pressure_floor.py runs/diag 0.004 2300
+    .venv/bin/python docs/validation/sphere_entry/sphere_entry_pressure_floor.py runs/diag 0.004 2300
 
 reads ``<runs>/sphere-<ρ>-<dp mm>mm-base`` and ``...-floor``, made by
 

@@ -1,7 +1,7 @@
 """Cube settling (Wu et al. 2014): displacement of the cube's centre against the experiment, for runs
 and earlier tables.
 
-    .venv/bin/python docs/validation/coupling/cube_settle_collect.py NAME RUN|TABLE.csv [RUN|TABLE.csv ...]
+    .venv/bin/python docs/validation/cube_settle/cube_settle_collect.py NAME RUN|TABLE.csv [RUN|TABLE.csv ...]
 
 Each RUN is a run directory of ``sphidem run cube-settle ...`` (its ``grains.csv``); a ``.csv``
 argument is an earlier table of this script or of the case (columns ``t_s``, ``displacement_m``).
@@ -22,10 +22,11 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
 
-from sphere_entry_collect import write_table  # this folder is on sys.path when run as a script
 from sphidem.run.case_plots import displacement_rms, reference
 
 HERE = Path(__file__).resolve().parent
+sys.path.insert(0, str(HERE.parent / "sphere_entry"))  # write_table lives with the sphere-entry scripts
+from sphere_entry_collect import write_table  # noqa: E402
 
 
 def displacement(src: Path):

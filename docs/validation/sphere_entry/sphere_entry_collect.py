@@ -1,6 +1,6 @@
 """Sphere water entry: depth of the centre against the Aristoff et al. model band, for any runs.
 
-    .venv/bin/python docs/validation/coupling/sphere_entry_collect.py NAME RUN [RUN ...] [TABLE.csv ...]
+    .venv/bin/python docs/validation/sphere_entry/sphere_entry_collect.py NAME RUN [RUN ...] [TABLE.csv ...]
 
 Each RUN is a run directory of ``sphidem run sphere-entry ...`` (its ``grains.csv`` and
 ``case.toml`` give the depth, the density, dp and the tank); a ``.csv`` argument is an earlier
