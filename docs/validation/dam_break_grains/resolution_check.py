@@ -1,5 +1,5 @@
 """Packs at two resolutions over the time all runs reached: mean X displacement, mean grain
-speed and fluid kinetic energy (see dam_break_grains.md).
+speed and fluid kinetic energy (see README.md here).
 
     .venv/bin/python docs/validation/dam_break_grains/resolution_check.py \
         runs/study-20mm/cube runs/study-12.5mm/cube runs/study-20mm/irregular runs/study-12.5mm/irregular

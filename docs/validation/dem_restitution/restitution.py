@@ -1,6 +1,6 @@
 """Restitution delivered against restitution asked, for flat, rounded and irregular contacts.
 
-    .venv/bin/python docs/validation/dem/restitution.py
+    .venv/bin/python docs/validation/dem_restitution/restitution.py
 
 Writes restitution.csv and restitution.png here: a box falling flat (linear contact), a sphere
 on a plane and two spheres head-on (stiffening contacts, F ∝ δ²), and a CT grain dropped on

@@ -1,11 +1,11 @@
-"""Checks a finished grain-pack run against the issue's rest criteria and writes a table.
+"""Checks a finished grain-pack run against the issue's rest criteria and prints a table.
 
     .venv/bin/sphidem run grain-pack --out runs/grain-pack
-    .venv/bin/python docs/validation/dem/grain_pack_check.py runs/grain-pack
+    .venv/bin/python docs/validation/grain_pack/grain_pack_check.py runs/grain-pack
 
 Criteria: final kinetic energy below 1e-6 of the potential energy released, largest node
 overlap below 5 % of the mean equivalent radius, every grain inside the box. Copies the run's
-final picture here as grain_pack_final.png and writes grain_pack.md.
+final picture here as grain_pack_final.png and prints the table of README.md.
 """
 
 import json
@@ -41,13 +41,11 @@ rows = [
     ("largest node overlap / mean equivalent radius", max_overlap / req.mean(), "< 0.05", max_overlap / req.mean() < 0.05),
     ("grains outside the box", int((~np.all((state.x >= 0) & (state.x <= size), axis=1)).sum()), "0", inside),
 ]
-with open(HERE / "grain_pack.md", "w") as fh:
-    fh.write(f"Run: `{summary['case']}`, {summary['grains']} CT grains, {summary['nodes']} nodes, "
-             f"t = {summary['final_time']:.4g} s in {summary['steps']} steps of {summary['dt']:.3g} s, "
-             f"{summary['wall_time_s']:.0f} s wall ({summary['grain_steps_per_second']:.3g} grain-steps/s), "
-             f"status {summary['status']}.\n\n")
-    fh.write("| quantity | value | required | pass |\n|---|---|---|---|\n")
-    for name, value, req_text, ok in rows:
-        fh.write(f"| {name} | {value:.3g} | {req_text} | {'yes' if ok else 'NO'} |\n")
+print(f"Run: `{summary['case']}`, {summary['grains']} CT grains, {summary['nodes']} nodes, "
+      f"t = {summary['final_time']:.4g} s in {summary['steps']} steps of {summary['dt']:.3g} s, "
+      f"{summary['wall_time_s']:.0f} s wall ({summary['grain_steps_per_second']:.3g} grain-steps/s), "
+      f"status {summary['status']}.\n")
+print("| quantity | value | required | pass |\n|---|---|---|---|")
+for name, value, req_text, ok in rows:
+    print(f"| {name} | {value:.3g} | {req_text} | {'yes' if ok else 'NO'} |")
 shutil.copy(run / "final.png", HERE / "grain_pack_final.png")
-print((HERE / "grain_pack.md").read_text())

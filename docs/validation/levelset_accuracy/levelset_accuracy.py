@@ -1,8 +1,8 @@
 """Accuracy of image level sets against analytic shapes at several resolutions.
 
-Writes levelset_accuracy.csv and levelset_accuracy.md beside this script. Run:
+Writes levelset_accuracy.csv beside this script and prints the table of README.md. Run:
 
-    .venv/bin/python docs/validation/grains/levelset_accuracy.py
+    .venv/bin/python docs/validation/levelset_accuracy/levelset_accuracy.py
 """
 
 import csv
@@ -50,10 +50,8 @@ with open(HERE / "levelset_accuracy.csv", "w", newline="") as fh:
     w = csv.DictWriter(fh, fieldnames=list(rows[0]))
     w.writeheader()
     w.writerows(rows)
-with open(HERE / "levelset_accuracy.md", "w") as fh:
-    fh.write("| shape | smallest half-size (voxels) | voxel-count error | volume error | max moment error | COM error (voxels) | nodes |\n")
-    fh.write("|---|---|---|---|---|---|---|\n")
-    for r in rows:
-        fh.write(f"| {r['shape']} | {r['smallest_half_size_voxels']} | {r['voxel_count_error']:+.2%} | {r['volume_error']:+.2%} | "
-                 f"{r['moment_error_max']:.2%} | {r['com_error_voxels']:.3f} | {r['nodes']} |\n")
-print(open(HERE / "levelset_accuracy.md").read())
+print("| shape | smallest half-size (voxels) | voxel-count error | volume error | max moment error | COM error (voxels) | nodes |")
+print("|---|---|---|---|---|---|---|")
+for r in rows:
+    print(f"| {r['shape']} | {r['smallest_half_size_voxels']} | {r['voxel_count_error']:+.2%} | {r['volume_error']:+.2%} | "
+          f"{r['moment_error_max']:.2%} | {r['com_error_voxels']:.3f} | {r['nodes']} |")
