@@ -40,6 +40,31 @@ def test_tank_planes_put_particles_back_and_stop_their_approach():
     assert counters["max_depth"] == pytest.approx(0.004)
 
 
+def test_two_surface_contact_is_the_smallest_change_that_approaches_neither():
+    # against a brute-force search over the multipliers (a, b) ≥ 0 of Δv = a n1 + b n2, for
+    # random normals (wedges with nearly opposite normals included) and velocities
+    rng = np.random.default_rng(3)
+    grid = np.linspace(0.0, 3.0, 601)
+    A, B = np.meshgrid(grid, grid, indexing="ij")
+    for _ in range(200):
+        n1, n2 = rng.normal(size=(2, 3))
+        n1 /= np.linalg.norm(n1)
+        n2 /= np.linalg.norm(n2)
+        if rng.random() < 0.3:  # a wedge
+            n2 = -n1 + 0.2 * rng.normal(size=3)
+            n2 /= np.linalg.norm(n2)
+        v = rng.normal(size=3)
+        u1, u2, c = v @ n1, v @ n2, n1 @ n2
+        a, b = imp.two_surface_contact(u1, u2, c)
+        w = v + a * n1 + b * n2
+        assert a >= 0 and b >= 0
+        assert w @ n1 >= -1e-9 and w @ n2 >= -1e-9
+        ok = (u1 + A + B * c >= 0) & (u2 + A * c + B >= 0)
+        if ok.any():
+            norm = np.sqrt(A**2 + B**2 + 2 * A * B * c)[ok]
+            assert np.linalg.norm(a * n1 + b * n2) <= norm.min() + 1e-9
+
+
 def test_a_particle_inside_a_grain_goes_out_and_the_grain_takes_its_momentum(tmp_path):
     case, source, scene, run_dir = prepared(tmp_path, sphere(1500.0, 0.05, radius=0.02), boundary="mdbc")
     run = simulation.Run(case, source, scene, run_dir)
@@ -64,6 +89,32 @@ def test_a_particle_inside_a_grain_goes_out_and_the_grain_takes_its_momentum(tmp
     np.testing.assert_allclose(m * f.fluid_v.sum(axis=0) + M * st.v[0], p_before, atol=1e-12)
     assert f.penetration["grain_corrections"] == 1
     assert f.penetration["max_depth"] == pytest.approx(0.004, abs=1.5e-3)
+
+
+def test_a_particle_in_the_lens_of_a_grain_and_the_floor_leaves_both_at_once(tmp_path):
+    # A sphere R = 20 mm sunk 0.5 mm into the floor by its contact; a particle 3 mm off the
+    # contact's axis, 0.1 mm under the floor, is inside both: 0.17 mm deep in the sphere, whose
+    # normal there points nearly down, against the floor's up. One correction must take it out
+    # of both (sideways, out of the lens), and leave it approaching neither.
+    case, source, scene, run_dir = prepared(tmp_path, sphere(1500.0, 0.0195, radius=0.02), boundary="mdbc")
+    run = simulation.Run(case, source, scene, run_dir)
+    f, st, coupled = run.fluid, run.state, run.coupled
+    st.x[0] = [0.06, 0.06, 0.0195]
+    st.v[0] = 0.0
+    st.omega[0] = 0.0
+    x0 = np.array([0.063, 0.06, -0.0001])
+    f.fluid_x[0] = x0
+    f.fluid_v[0] = [-0.2, 0.0, -0.5]
+    inside, _ = inside_grains(f.fluid_x[:1], run.model, st)
+    assert inside.all()
+    coupled.impermeable_solids()
+    inside, _ = inside_grains(f.fluid_x[:1], run.model, st)
+    assert not inside.any()
+    assert f.fluid_x[0, 2] >= 0.0
+    assert f.fluid_v[0, 2] >= -1e-12                   # no longer into the floor
+    # nor into the sphere where it was met (its normal there; the grain took a small impulse)
+    n = (x0 - [0.06, 0.06, 0.0195]) / np.linalg.norm(x0 - [0.06, 0.06, 0.0195])
+    assert (f.fluid_v[0] - st.v[0]) @ n >= -1e-3
 
 
 DAM_BREAK_ON_A_GRAIN = """

@@ -184,6 +184,31 @@ def _surface_velocity(k, px, py, pz, gx, gv, gw):
             gv[k, 2] + gw[k, 0] * ry - gw[k, 1] * rx)
 
 
+@numba.njit(**JIT)
+def two_surface_contact(u1, u2, c):
+    """A particle against two surfaces at once, with normal approach speeds u_i = (v − v_i)·n_i
+    (negative: approaching) and c = n1·n2: the multipliers (a, b) ≥ 0 of the smallest change
+    Δv = a n1 + b n2 after which it approaches neither, u1 + a + bc ≥ 0 and u2 + ac + b ≥ 0 (the
+    projection onto the cone of allowed velocities). Removing the two approaches one after the
+    other can leave the first violated where the normals are nearly opposite, as in a wedge."""
+    if u1 >= 0.0 and u2 >= 0.0:
+        return 0.0, 0.0
+    best_a = best_b = -1.0
+    if u1 < 0.0 and u2 + (-u1) * c >= 0.0:       # the first surface alone
+        best_a, best_b = -u1, 0.0
+    if u2 < 0.0 and u1 + (-u2) * c >= 0.0:       # the second alone, if it changes v less
+        if best_a < 0.0 or -u2 < best_a:
+            best_a, best_b = 0.0, -u2
+    if best_a >= 0.0:
+        return best_a, best_b
+    det = 1.0 - c * c
+    if det > 1e-9:                                # both: (v − v_i)·n_i = 0 for each
+        a = (-u1 + c * u2) / det
+        b = (-u2 + c * u1) / det
+        return max(a, 0.0), max(b, 0.0)
+    return max(-u1, 0.0), max(-u2, 0.0)           # parallel normals: remove both approaches
+
+
 @numba.njit(**JIT_PARALLEL)
 def solid_surfaces(x, v, gx, gv, gw, rot, shape_of, radius, phi_flat, phi_start, phi_dims,
                    phi_origin, phi_inv_h, bins_lo, bins_cell, bins_dims, bins_start, bins_order,
@@ -193,7 +218,7 @@ def solid_surfaces(x, v, gx, gv, gw, rot, shape_of, radius, phi_flat, phi_start,
     relative to the surface, v_s = v_G + ω × (x − x_G); behind a plane, likewise with the wall at
     rest (:func:`tank_planes`; only if ``walls``, the tank [0, ``size``]). Where it is inside two solids at once (in the lens where two grains,
     or a grain and a wall, overlap by their contact), it moves along the sum of their normals,
-    out of the lens sideways. Up to 6 passes. Corrects x, v in place; ``depth`` (N, 3) m, ``who``
+    out of the lens sideways, as far as clears both tangent planes: 2 max(d1, d2)/|n1 + n2|. Up to 6 passes. Corrects x, v in place; ``depth`` (N, 3) m, ``who``
     (N, 3) grain (−1: none) and ``dv`` (N, 3, 3) m/s receive the corrections per grain (up to three
     grains), ``wall_depth`` (N,) and ``wall_dv`` (N, 3) those against the walls."""
     inv_cell = 1.0 / bins_cell
@@ -233,34 +258,47 @@ def solid_surfaces(x, v, gx, gv, gw, rot, shape_of, radius, phi_flat, phi_start,
                 uz = n1z + n2z
                 un = math.sqrt(ux * ux + uy * uy + uz * uz)
                 if un < 1e-6:  # exactly opposite normals: leave along the deeper one
-                    ux, uy, uz, un = n1x, n1y, n1z, 1.0
-                ux /= un
-                uy /= un
-                uz /= un
-                step = max(d1, d2) + margin
+                    ux, uy, uz = n1x, n1y, n1z
+                    step = d1 + margin
+                else:
+                    ux /= un
+                    uy /= un
+                    uz /= un
+                    # along u = (n1 + n2)/|n1 + n2| each depth falls by s u·n_i = s|n1 + n2|/2:
+                    # the step that clears both tangent planes at once (near a contact's lens
+                    # the normals are nearly opposite and the way out is sideways and long)
+                    step = 2.0 * max(d1, d2) / un + margin
             x[i, 0] += step * ux
             x[i, 1] += step * uy
             x[i, 2] += step * uz
             # the velocity: no approach into either solid, relative to its surface
-            for side in range(2):
+            m1x, m1y, m1z = n1x, n1y, n1z
+            if k1 < 0:
+                m1x, m1y, m1z = wx, wy, wz
+            s1x = s1y = s1z = 0.0
+            if k1 >= 0:
+                s1x, s1y, s1z = _surface_velocity(k1, x[i, 0], x[i, 1], x[i, 2], gx, gv, gw)
+            u1 = (v[i, 0] - s1x) * m1x + (v[i, 1] - s1y) * m1y + (v[i, 2] - s1z) * m1z
+            a = max(-u1, 0.0)
+            b = 0.0
+            m2x = m2y = m2z = 0.0
+            if two:
+                m2x, m2y, m2z = n2x, n2y, n2z
+                if k2 < 0:
+                    m2x, m2y, m2z = wx, wy, wz
+                s2x = s2y = s2z = 0.0
+                if k2 >= 0:
+                    s2x, s2y, s2z = _surface_velocity(k2, x[i, 0], x[i, 1], x[i, 2], gx, gv, gw)
+                u2 = (v[i, 0] - s2x) * m2x + (v[i, 1] - s2y) * m2y + (v[i, 2] - s2z) * m2z
+                a, b = two_surface_contact(u1, u2, m1x * m2x + m1y * m2y + m1z * m2z)
+            for side in range(2 if two else 1):
                 if side == 0:
-                    k, nx, ny, nz = k1, n1x, n1y, n1z
-                    if k < 0:
-                        nx, ny, nz = wx, wy, wz
+                    k, cx, cy, cz, dk = k1, a * m1x, a * m1y, a * m1z, d1
                 else:
-                    if not two:
-                        break
-                    k, nx, ny, nz = k2, n2x, n2y, n2z
-                    if k < 0:
-                        nx, ny, nz = wx, wy, wz
-                sx = sy = sz = 0.0
-                if k >= 0:
-                    sx, sy, sz = _surface_velocity(k, x[i, 0], x[i, 1], x[i, 2], gx, gv, gw)
-                _, _, _, cx, cy, cz = surface_contact(0.0, nx, ny, nz, v[i, 0] - sx, v[i, 1] - sy, v[i, 2] - sz)
+                    k, cx, cy, cz, dk = k2, b * m2x, b * m2y, b * m2z, d2
                 v[i, 0] += cx
                 v[i, 1] += cy
                 v[i, 2] += cz
-                dk = (d1 if side == 0 else d2)
                 if k < 0:
                     wall_depth[i] = max(wall_depth[i], dk)
                     wall_dv[i, 0] += cx
