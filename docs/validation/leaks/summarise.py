@@ -1,6 +1,6 @@
 """Summarise the leak tables (leaks.csv, written with --set output.leaks=true) of run directories.
 
-    python docs/validation/leaks/summarise.py RUN_DIR [RUN_DIR ...] [--copy DIR]
+    python docs/validation/leaks/summarise.py RUN_DIR|TABLE.csv [...] [--copy DIR]
 
 One markdown row per run: the water (initial particle count), the most particles inside a
 grain and behind a wall at any snapshot (and when), the deepest of each, and the exclusions by
@@ -17,10 +17,25 @@ import tomllib
 from pathlib import Path
 
 
+def meta_of_table(path):
+    """Case, pack, walls and dp from a copied table's name, <case>[_<pack>]_<walls>_<dp>mm[_<tag>].csv."""
+    parts = Path(path).stem.split("_")
+    k = next(i for i, p in enumerate(parts) if p.endswith("mm"))
+    case, pack = parts[0], (parts[1] if k == 3 else None)
+    tag = " ".join(parts[k + 1:])
+    name = case + (f" ({pack})" if pack else "") + (f", {tag}" if tag else "")
+    return {"case": case, "name": name, "boundary": parts[k - 1], "dp": float(parts[k][:-2]) / 1e3,
+            "file": Path(path).name}
+
+
 def summary(run_dir):
     run_dir = Path(run_dir)
-    rows = list(csv.DictReader(open(run_dir / "leaks.csv")))
-    s = json.load(open(run_dir / "summary.json"))
+    if run_dir.suffix == ".csv":  # a copied table (before/, after/)
+        rows = list(csv.DictReader(open(run_dir)))
+        s = meta_of_table(run_dir)
+    else:
+        rows = list(csv.DictReader(open(run_dir / "leaks.csv")))
+        s = json.load(open(run_dir / "summary.json"))
     first, last = rows[0], rows[-1]
     n0 = int(first["fluid"]) + sum(int(first[k]) for k in ("excluded_top", "excluded_wall", "excluded_density"))
 
@@ -28,9 +43,10 @@ def summary(run_dir):
         r = max(rows, key=lambda r: int(r[key]))
         return f"{int(r[key])} at {float(r['t']):.3g} s (deepest {1e3 * max(float(q[depth]) for q in rows):.2g} mm)"
 
-    pack = tomllib.load(open(run_dir / "case.toml", "rb")).get("pack", {}).get("shape")
-    s["name"] = s["case"] + (f" ({pack})" if pack else "")
-    s["file"] = s["case"] + (f"_{pack}" if pack else "") + f"_{s['boundary']}_{s['dp'] * 1e3:g}mm.csv"
+    if "name" not in s:
+        pack = tomllib.load(open(run_dir / "case.toml", "rb")).get("pack", {}).get("shape")
+        s["name"] = s["case"] + (f" ({pack})" if pack else "")
+        s["file"] = s["case"] + (f"_{pack}" if pack else "") + f"_{s['boundary']}_{s['dp'] * 1e3:g}mm.csv"
     excl = {k: int(last[k]) for k in ("excluded_top", "excluded_wall", "excluded_density")}
     total = sum(excl.values())
     if "corrected_wall_corrections" in last:
@@ -58,7 +74,7 @@ def main():
     for r in a.runs:
         line, s = summary(r)
         print(line)
-        if a.copy:
+        if a.copy and Path(r).is_dir():
             Path(a.copy).mkdir(parents=True, exist_ok=True)
             shutil.copy(Path(r) / "leaks.csv", Path(a.copy) / s["file"])
 
