@@ -6,7 +6,7 @@ One markdown row per run: the grains' mean X and Z displacement at 0.3, 0.9 and 
 grains.csv), the fluid kinetic energy at 0.3, 0.9 and 1.3 s (energy.csv), and, where the run
 has the Lobovsky probes, sensor 1's peak pressure as p/ρgH (H = 0.3 m) with its time
 T = t√(g/H) and its impulse ∫ p/ρgH dT over 2 ≤ T ≤ 3.5 (the window of
-docs/validation/sph/README.md).
+docs/validation/lobovsky/README.md).
 """
 
 import math

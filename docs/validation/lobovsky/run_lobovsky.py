@@ -1,13 +1,14 @@
 """Lobovsky et al. (2014) dam break (H = 0.3 m): run (resumably) and keep the probe time series.
 
-    NUMBA_NUM_THREADS=1 .venv/bin/python docs/validation/sph/run_lobovsky.py --dp 0.01 --boundary dbc
+    NUMBA_NUM_THREADS=1 .venv/bin/python docs/validation/lobovsky/run_lobovsky.py --dp 0.01 --boundary dbc
 
 The run goes through `sphidem run` (guards, checkpoints, fluid exclusion) into
 runs/lobovsky-<boundary>-<dp>mm; run the same command again to resume an interrupted run
 (bitwise; ``--parallel`` resumes on the threaded kernels, with the same results). The wall
 pressure probes sit half a spacing inside the fluid, at x = 1.61 − dp/2.
-When the run has finished, writes docs/validation/sph/lobovsky_<boundary>_dp<mm>mm_probes.csv
-(t, p_sensor1-4 Pa, level_H1-H4 m) and ..._summary.json.
+When the run has finished, writes docs/validation/lobovsky/lobovsky_<boundary>_dp<mm>mm_probes.csv
+(t, p_sensor1-4 Pa, level_H1-H4 m) and ..._summary.json, and copies the run's leaks.csv to
+docs/validation/leaks/after/dam-break_<boundary>_<mm>mm.csv.
 """
 
 import argparse

@@ -1,9 +1,10 @@
 """Surge front (Martin & Moyce 1952, a/dp = 16, quasi-2D slab 4 dp thick) and the hydrostatic
 pressure profile (H = 0.1 m, dp = 1 cm, 0.3 s), DBC and mDBC.
 
-    NUMBA_NUM_THREADS=1 .venv/bin/python docs/validation/sph/run_surge_hydrostatic.py
+    NUMBA_NUM_THREADS=1 .venv/bin/python docs/validation/surge_front/run_surge_hydrostatic.py
 
-Writes surge_<bc>.csv (T = t√(2g/a), Z = front/a) and hydrostatic_<bc>.csv (z, p_sim, p_ref).
+Writes surge_<bc>.csv (T = t√(2g/a), Z = front/a) in this folder and hydrostatic_<bc>.csv
+(z, p_sim, p_ref) in ../hydrostatic.
 """
 
 import os
@@ -13,6 +14,7 @@ import numpy as np
 from sphidem.sph import hydrostatic_case, probe_pressure, surge_case, surge_front
 
 HERE = os.path.dirname(os.path.abspath(__file__))
+HYDROSTATIC = os.path.join(os.path.dirname(HERE), "hydrostatic")  # the hydrostatic case's folder
 A = 0.05715
 
 
@@ -39,7 +41,7 @@ def hydrostatic(bc):
         if s.t > 0.2:
             acc.append(probe_pressure(s, pts))
     p = np.mean(acc, axis=0)
-    np.savetxt(os.path.join(HERE, f"hydrostatic_{bc}.csv"), np.c_[z, p, 1000 * 9.81 * (0.1 - z)],
+    np.savetxt(os.path.join(HYDROSTATIC, f"hydrostatic_{bc}.csv"), np.c_[z, p, 1000 * 9.81 * (0.1 - z)],
                delimiter=",", header=f"hydrostatic tank 0.1x0.05 m, H=0.1 m, dp=0.01 m, {bc}, "
                "mean over t in (0.2, 0.3] s\nz_m,p_sim_Pa,p_ref_Pa", comments="# ")
 

@@ -1,9 +1,10 @@
-"""Plots of the SPH validation runs against the reference data; prints the error tables.
+"""Plot of the Lobovsky runs against the experiment; writes the error table.
 
-    .venv/bin/python docs/validation/sph/plot_validation.py
+    .venv/bin/python docs/validation/lobovsky/plot_lobovsky.py
 
-Reads the CSVs written by run_surge_hydrostatic.py and run_lobovsky.py (this folder) and the
-reference data in src/sphidem/data/reference (copied with their source headers from shared/reference).
+Reads the lobovsky_*_probes.csv written by run_lobovsky.py (this folder) and the reference data in
+src/sphidem/data/reference (copied with their source headers from shared/reference). Writes
+lobovsky_sensors_gauges.png and lobovsky_errors.csv here.
 """
 
 import glob
@@ -21,55 +22,6 @@ DATA = os.path.join(HERE, "..", "..", "..", "src", "sphidem", "data", "reference
 
 def ref(name):
     return np.loadtxt(os.path.join(DATA, name), delimiter=",", comments="#", skiprows=2)
-
-
-def hydrostatic():
-    fig, ax = plt.subplots(figsize=(4, 4))
-    for bc, m in (("dbc", "o"), ("mdbc", "s")):
-        f = os.path.join(HERE, f"hydrostatic_{bc}.csv")
-        if os.path.exists(f):
-            d = np.loadtxt(f, delimiter=",")
-            ax.plot(d[:, 1], d[:, 0], m, mfc="none", label=f"SPH {bc}")
-            ref_line = d
-    ax.plot(ref_line[:, 2], ref_line[:, 0], "k-", label="ρ0 g (H − z)")
-    ax.set_xlabel("p (Pa)")
-    ax.set_ylabel("z (m)")
-    ax.legend()
-    ax.set_title("still water, H = 0.1 m, dp = 1 cm")
-    fig.tight_layout()
-    fig.savefig(os.path.join(HERE, "hydrostatic_profile.png"), dpi=110)
-
-
-def surge():
-    fig, ax = plt.subplots(figsize=(5, 4))
-    mm = ref("martin_moyce_1952_surge_front_n2_2_a2.25in.csv")
-    mm1 = ref("martin_moyce_1952_surge_front_n2_2_a1.125in.csv")
-    ko = np.loadtxt(os.path.join(DATA, "koshizuka_oka_1996_surge_front.csv"), delimiter=",",
-                    comments="#", skiprows=2)
-    ax.plot(mm[:, 0], mm[:, 1], "ko", mfc="none", label="Martin & Moyce a = 2.25 in")
-    ax.plot(mm1[:, 0], mm1[:, 1], "k^", mfc="none", label="Martin & Moyce a = 1.125 in")
-    ax.plot(ko[:, 0], ko[:, 1], "kx", label="Koshizuka & Oka")
-    rows = []
-    for bc in ("dbc", "mdbc"):
-        f = os.path.join(HERE, f"surge_{bc}.csv")
-        if os.path.exists(f):
-            d = np.loadtxt(f, delimiter=",")
-            ax.plot(d[:, 0], d[:, 1], "-", label=f"SPH {bc}, a/dp = 16")
-            sel = mm[:, 0] <= 3.0
-            zs = np.interp(mm[sel, 0], d[:, 0], d[:, 1])
-            for t, zr, z in zip(mm[sel, 0], mm[sel, 1], zs):
-                rows.append((bc, t, zr, z, (z - zr) / zr))
-    ax.set_xlim(0, 3.2)
-    ax.set_ylim(0.8, 4)
-    ax.set_xlabel("T = t √(2g/a)")
-    ax.set_ylabel("Z = front / a")
-    ax.legend(fontsize=7)
-    fig.tight_layout()
-    fig.savefig(os.path.join(HERE, "surge_front.png"), dpi=110)
-    with open(os.path.join(HERE, "surge_front_errors.csv"), "w") as f:
-        f.write("boundary,T,Z_martin_moyce,Z_sph,rel_error\n")
-        for r in rows:
-            f.write(f"{r[0]},{r[1]:.3f},{r[2]:.3f},{r[3]:.3f},{r[4]:+.3f}\n")
 
 
 def lobovsky():
@@ -139,6 +91,4 @@ def lobovsky_errors(runs, scale, p_scale, H, t_max=5.7, impact=(2.0, 3.5)):
 
 
 if __name__ == "__main__":
-    hydrostatic()
-    surge()
     lobovsky()
