@@ -1,9 +1,9 @@
 """Grain and fluid results of runs side by side (before and after a change).
 
-    python docs/validation/leaks/compare.py NAME=RUN_DIR [NAME=RUN_DIR ...]
+    python docs/validation/leaks/compare.py NAME=RUN_DIR|NAME=PROBES.csv [...]
 
-One markdown row per run: the grains' mean X and Z displacement at 0.3, 0.9 and 1.3 s (from
-grains.csv), the fluid kinetic energy at 0.3, 0.9 and 1.3 s (energy.csv), and, where the run
+One markdown row per run: the grains' mean X and Z displacement at 0.3, 0.6, 0.9 and 1.3 s (from
+grains.csv), the fluid kinetic energy at 0.3, 0.6, 0.9 and 1.3 s (energy.csv), and, where the run
 has the Lobovsky probes, sensor 1's peak pressure as p/ρgH (H = 0.3 m) with its time
 T = t√(g/H) and its impulse ∫ p/ρgH dT over 2 ≤ T ≤ 3.5 (the window of
 docs/validation/lobovsky/README.md).
@@ -15,7 +15,7 @@ from pathlib import Path
 
 import numpy as np
 
-TIMES = (0.3, 0.9, 1.3)
+TIMES = (0.3, 0.6, 0.9, 1.3)
 
 
 def _at(t, values, when):
@@ -25,6 +25,8 @@ def _at(t, values, when):
 
 def row(name, run_dir):
     d = Path(run_dir)
+    if d.suffix == ".csv":  # a probes table alone (a committed run's)
+        return "| " + " | ".join([name] + ["–"] * 2 * len(TIMES) + [_sensor1(d)]) + " |"
     cells = [name]
     g = d / "grains.csv"
     a = np.atleast_1d(np.genfromtxt(g, delimiter=",", names=True)) if g.exists() else np.zeros(0)
@@ -44,7 +46,11 @@ def row(name, run_dir):
     for when in TIMES:
         v = _at(e["t"], e["fluid_kinetic_energy"], when)
         cells.append("–" if v is None else f"{v:.3g}")
-    p = d / "probes.csv"
+    cells.append(_sensor1(d / "probes.csv"))
+    return "| " + " | ".join(cells) + " |"
+
+
+def _sensor1(p):
     peak = "–"
     if p.exists():
         pr = np.genfromtxt(p, delimiter=",", names=True)
@@ -55,14 +61,15 @@ def row(name, run_dir):
             if w.sum() > 1:
                 k = int(np.argmax(np.where(w, s, -np.inf)))
                 peak = f"{s[k]:.2f} at T = {T[k]:.2f}, impulse {np.trapezoid(s[w], T[w]):.2f}"
-    cells.append(peak)
-    return "| " + " | ".join(cells) + " |"
+                if T[w].max() < 3.49:
+                    peak += f" (to T = {T[w].max():.2f} only)"
+    return peak
 
 
 def main():
-    print("| run | mean ΔX / ΔZ (mm) at 0.3 s | at 0.9 s | at 1.3 s | fluid KE (J) at 0.3 s | at 0.9 s | at 1.3 s "
-          "| sensor 1: peak p/ρgH, impulse |")
-    print("|---|---|---|---|---|---|---|---|")
+    print("| run | " + " | ".join(f"mean ΔX / ΔZ (mm) at {t} s" for t in TIMES) + " | "
+          + " | ".join(f"fluid KE (J) at {t} s" for t in TIMES) + " | sensor 1: peak p/ρgH, impulse |")
+    print("|---" * (2 * len(TIMES) + 2) + "|")
     for arg in sys.argv[1:]:
         name, _, run_dir = arg.partition("=")
         print(row(name, run_dir))
