@@ -185,6 +185,16 @@ def _surface_velocity(k, px, py, pz, gx, gv, gw):
 
 
 @numba.njit(**JIT)
+def _approach(k, nx, ny, nz, wx, wy, wz, p, v, gx, gv, gw):
+    """The normal of solid k (a grain, or the wall w where k < 0) and the particle's normal speed
+    relative to that surface, (v − v_s)·n (negative: approaching)."""
+    if k < 0:
+        return wx, wy, wz, v[0] * wx + v[1] * wy + v[2] * wz
+    sx, sy, sz = _surface_velocity(k, p[0], p[1], p[2], gx, gv, gw)
+    return nx, ny, nz, (v[0] - sx) * nx + (v[1] - sy) * ny + (v[2] - sz) * nz
+
+
+@numba.njit(**JIT)
 def two_surface_contact(u1, u2, c):
     """A particle against two surfaces at once, with normal approach speeds u_i = (v − v_i)·n_i
     (negative: approaching) and c = n1·n2: the multipliers (a, b) ≥ 0 of the smallest change
@@ -272,24 +282,12 @@ def solid_surfaces(x, v, gx, gv, gw, rot, shape_of, radius, phi_flat, phi_start,
             x[i, 1] += step * uy
             x[i, 2] += step * uz
             # the velocity: no approach into either solid, relative to its surface
-            m1x, m1y, m1z = n1x, n1y, n1z
-            if k1 < 0:
-                m1x, m1y, m1z = wx, wy, wz
-            s1x = s1y = s1z = 0.0
-            if k1 >= 0:
-                s1x, s1y, s1z = _surface_velocity(k1, x[i, 0], x[i, 1], x[i, 2], gx, gv, gw)
-            u1 = (v[i, 0] - s1x) * m1x + (v[i, 1] - s1y) * m1y + (v[i, 2] - s1z) * m1z
+            m1x, m1y, m1z, u1 = _approach(k1, n1x, n1y, n1z, wx, wy, wz, x[i], v[i], gx, gv, gw)
             a = max(-u1, 0.0)
             b = 0.0
             m2x = m2y = m2z = 0.0
             if two:
-                m2x, m2y, m2z = n2x, n2y, n2z
-                if k2 < 0:
-                    m2x, m2y, m2z = wx, wy, wz
-                s2x = s2y = s2z = 0.0
-                if k2 >= 0:
-                    s2x, s2y, s2z = _surface_velocity(k2, x[i, 0], x[i, 1], x[i, 2], gx, gv, gw)
-                u2 = (v[i, 0] - s2x) * m2x + (v[i, 1] - s2y) * m2y + (v[i, 2] - s2z) * m2z
+                m2x, m2y, m2z, u2 = _approach(k2, n2x, n2y, n2z, wx, wy, wz, x[i], v[i], gx, gv, gw)
                 a, b = two_surface_contact(u1, u2, m1x * m2x + m1y * m2y + m1z * m2z)
             for side in range(2 if two else 1):
                 if side == 0:
