@@ -5,6 +5,11 @@ on 1 and 2 threads, each in its own process (NUMBA_NUM_THREADS is read at numba 
 the time split between the parts of a step.
 
     .venv/bin/python benchmarks/bench_sph_dambreak.py [--dp 0.006] [--steps 10] [--threads 1 2]
+    python benchmarks/bench_sph_dambreak.py --backend cuda [--dp 0.003] [--steps 50]
+
+With ``--backend cuda`` the step runs on the GPU (one process; the split is not measured there:
+the kernels run asynchronously, and only the whole step is timed, the device synchronised at its
+end).
 """
 
 import argparse
@@ -15,16 +20,32 @@ import sys
 import time
 
 
-def worker(dp, steps, warmup, boundary):
+def worker(dp, steps, warmup, boundary, backend="cpu"):
     import numpy as np
 
     from sphidem.sph import dam_break_case
     from sphidem.sph.neighbours import build_cell_list
 
-    case = dam_break_case(dp, boundary=boundary)
+    case = dam_break_case(dp, boundary=boundary, backend=backend)
     s = case.system
     for _ in range(warmup):
         s.step()
+    if backend == "cuda":
+        from numba import cuda
+
+        cuda.synchronize()
+        t0 = time.perf_counter()
+        for _ in range(steps):
+            s.step()
+        cuda.synchronize()
+        wall = time.perf_counter() - t0
+        name = getattr(cuda.get_current_device(), "name", "simulator")
+        print(json.dumps({"threads": 0, "backend": "cuda",
+                          "device": name.decode() if isinstance(name, bytes) else str(name),
+                          "n_fluid": s.n_fluid, "n_boundary": s.n_bound, "steps": steps, "wall_s": wall,
+                          "particle_steps_per_s": s.n_fluid * steps / wall, "split_s": {}, "boundary": boundary,
+                          "dp": dp, "max_v": float(np.abs(s.fluid_v).max())}))
+        return
     # where the time goes: wrap the parts of one force evaluation
     timers = {"cell_lists": 0.0, "mdbc": 0.0, "pressure": 0.0, "fluid_pass": 0.0,
               "boundary_pass": 0.0}
@@ -63,19 +84,21 @@ def main():
     ap.add_argument("--warmup", type=int, default=3)
     ap.add_argument("--threads", type=int, nargs="+", default=[1, 2])
     ap.add_argument("--boundary", default="dbc")
+    ap.add_argument("--backend", default="cpu", choices=("cpu", "cuda"))
     ap.add_argument("--worker", action="store_true")
     a = ap.parse_args()
     if a.worker:
-        worker(a.dp, a.steps, a.warmup, a.boundary)
+        worker(a.dp, a.steps, a.warmup, a.boundary, a.backend)
         return
-    for nt in a.threads:
-        env = dict(os.environ, NUMBA_NUM_THREADS=str(nt))
+    for nt in (a.threads if a.backend == "cpu" else [0]):
+        env = dict(os.environ, NUMBA_NUM_THREADS=str(nt)) if nt else dict(os.environ)
         out = subprocess.run([sys.executable, __file__, "--worker", "--dp", str(a.dp),
                               "--steps", str(a.steps), "--warmup", str(a.warmup),
-                              "--boundary", a.boundary],
+                              "--boundary", a.boundary, "--backend", a.backend],
                              env=env, capture_output=True, text=True, check=True)
         r = json.loads(out.stdout.strip().splitlines()[-1])
-        print(f"threads={r['threads']} boundary={r['boundary']} dp={r['dp']} "
+        where = f"GPU {r['device']}" if a.backend == "cuda" else f"threads={r['threads']}"
+        print(f"{where} boundary={r['boundary']} dp={r['dp']} "
               f"fluid={r['n_fluid']} boundary_particles={r['n_boundary']} steps={r['steps']} "
               f"wall={r['wall_s']:.2f}s particle-steps/s={r['particle_steps_per_s']:.3e}")
         for k, v in r["split_s"].items():

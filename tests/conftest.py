@@ -1,9 +1,15 @@
 """Shared fixtures of the top-level tests."""
 
-import numpy as np
-import pytest
+import os
 
-from shape_helpers import rotation, voxelise
+# The CUDA backend's tests run its kernels in numba's simulator (no GPU in CI); numba reads this
+# when it is first imported. Set NUMBA_ENABLE_CUDASIM=0 to run them on a real GPU.
+os.environ.setdefault("NUMBA_ENABLE_CUDASIM", "1")
+
+import numpy as np  # noqa: E402
+import pytest  # noqa: E402
+
+from shape_helpers import rotation, voxelise  # noqa: E402
 
 
 @pytest.fixture

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from sphidem.dem import DemParameters, DemSolver, build_model, initial_state
-from sphidem.dem.contact_law import damping_ratio
+from sphidem.backends.cpu.laws import damping_ratio
 from sphidem.grains import shapes
 from dem_helpers import collide_with_floor, read_reference
 

@@ -154,6 +154,7 @@ def run(
     serial: bool = typer.Option(False, "--serial", help="Serial kernels (identical results)."),
     threads: Optional[int] = typer.Option(None, "--threads", min=1,
                                           help="Threads of the parallel kernels (default: run.threads)."),
+    backend: Optional[str] = typer.Option(None, "--backend", help="cpu or cuda (default: run.backend)."),
 ):
     """Run a case; writes the run directory of DESIGN §9."""
     from .run import simulation
@@ -162,6 +163,10 @@ def run(
     parallel = False if serial else None
     if threads is not None:
         sets = [*sets, f"run.threads={threads}"]
+    if backend is not None:
+        if resume_dir is not None:
+            raise InputError("--backend", "a run resumes on the backend it was started on (run.backend in its case.toml)")
+        sets = [*sets, f'run.backend="{backend}"']
     bar, update = _progress_bar()
     if resume_dir is not None:
         if bar:

@@ -21,6 +21,11 @@ FASTMATH = {"nsz", "arcp", "contract", "afn", "reassoc"}
 JIT = dict(cache=True, fastmath=FASTMATH, nogil=True)
 """Options for scalar and serial kernels (``numba.njit(**JIT)``)."""
 
+JIT_STRICT = dict(cache=True, nogil=True)
+"""Options for the guards that test for NaN and infinity: IEEE semantics, no fastmath. With
+``reassoc`` and ``nsz`` together LLVM folds ``math.isfinite(a + b)`` to True when b is NaN (seen
+with numba 0.68: the fluid's NaN guard passed a NaN velocity)."""
+
 JIT_PARALLEL = dict(JIT, parallel=True)
 """Options for the ``prange`` loops."""
 

@@ -68,7 +68,7 @@ def test_mdbc_ghost_interpolation_is_exact_for_a_linear_field():
 def test_mdbc_still_water_wet_dry_and_fallback():
     """Still water: ghosts above the free surface are dry, all others wet; every wet boundary
     particle gets the hydrostatic density, the Shepard fallback (corners, water line) too."""
-    from sphidem.sph.eos import hydrostatic_density
+    from sphidem.backends.cpu.laws import hydrostatic_density
 
     case = hydrostatic_case(0.01, size=(0.1, 0.05, 0.12), depth=0.1, boundary="mdbc")
     s = case.system

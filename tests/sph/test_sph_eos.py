@@ -8,7 +8,8 @@ import pytest
 from sphidem.case.fluid_scene import fluid_parameters
 from sphidem.case.loader import load_case
 from sphidem.errors import InputError
-from sphidem.sph.eos import hydrostatic_density, sound_speed, tait_b, tait_density, tait_pressure
+from sphidem.backends.cpu.laws import hydrostatic_density, tait_density, tait_pressure
+from sphidem.physics.eos import sound_speed, tait_b
 from sphidem.sph.interaction import pressure_parallel
 
 

@@ -5,7 +5,7 @@ import math
 import numpy as np
 import pytest
 
-from sphidem.sph.kernel import wendland_alpha_d, wendland_f, wendland_w
+from sphidem.backends.cpu.laws import wendland_alpha_d, wendland_f, wendland_w
 
 H = 0.02
 

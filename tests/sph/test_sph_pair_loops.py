@@ -17,8 +17,8 @@ from sphidem.precision import bits_float, float_bits
 from sphidem.sph import interaction as inter, boundary as bnd
 from sphidem.sph.boundary import tank_walls
 from sphidem.sph.columns import pack_columns
-from sphidem.sph.eos import sound_speed, tait_b
-from sphidem.sph.kernel import wendland_alpha_d, wendland_f
+from sphidem.physics.eos import sound_speed, tait_b
+from sphidem.backends.cpu.laws import wendland_alpha_d, wendland_f
 from sphidem.sph.neighbours import CellGrid, build_cell_list
 from sphidem.sph.chunks import ChunkBuffers, wall_rates
 

@@ -41,6 +41,9 @@ class OutputSection(Section):
 
 
 class RunSection(Section):
+    backend: Literal["cpu", "cuda"] = Field("cpu", description="where the solver runs: \"cpu\" (numba threads) or "
+                                           "\"cuda\" (an NVIDIA GPU through numba-cuda, `pip install sphidem[cuda]`; "
+                                           "fluid-only cases so far); `sphidem run --backend` overrides")
     checkpoint_minutes: float = Field(10.0, gt=0, description="wall-clock minutes between checkpoints")
     parallel: bool = Field(True, description="threaded kernels (False: one thread; the same results bitwise)")
     threads: int = Field(0, ge=0, description="threads of the parallel kernels (0: SPHIDEM_THREADS if set, else "
@@ -223,7 +226,7 @@ class SphSection(Section):
     min_pressure: Optional[float] = Field(
         None, le=0, description="floor of the Tait pressure, Pa: P = max(P, min_pressure); 0 keeps the water from "
         "pulling on walls, grains and itself below the ambient pressure, as where air can get in (a cavity "
-        "open to the atmosphere); default none, tension allowed (DualSPHysics); see sphidem.sph.eos")
+        "open to the atmosphere); default none, tension allowed (DualSPHysics); see sphidem.physics.eos")
     impermeable: bool = Field(True, description="after each step, a fluid particle found behind a tank wall's "
                               "surface or inside a grain (φ > 0) goes back onto the surface and loses its inward "
                               "velocity, the grain taking the momentum; counted in leaks.csv and summary.json "

@@ -23,6 +23,8 @@ import numba
 import numpy as np
 
 from ..grains.grain_shape import GrainShape
+from ..backends.compile import plain
+from ..backends.cpu.compiler import cpu
 from ..precision import JIT_PARALLEL, REAL
 
 
@@ -72,6 +74,26 @@ def sample_shell(shape: GrainShape, dp: float, n_layers: int, centre=None, rot=N
                           np.ascontiguousarray(ghost, REAL))
 
 
+@plain
+def place_body(k, order, grain, body_x, body_n, body_g, gx, rot, gv, gw, out_x, out_v, out_n, out_g):
+    """Grain particle k: world position, velocity, normal and ghost into entry ``order[k]``."""
+    p = order[k]
+    g = grain[k]
+    for a in range(3):
+        out_x[p, a] = gx[g, a] + rot[g, a, 0] * body_x[k, 0] + rot[g, a, 1] * body_x[k, 1] + rot[g, a, 2] * body_x[k, 2]
+        out_n[p, a] = rot[g, a, 0] * body_n[k, 0] + rot[g, a, 1] * body_n[k, 1] + rot[g, a, 2] * body_n[k, 2]
+        out_g[p, a] = gx[g, a] + rot[g, a, 0] * body_g[k, 0] + rot[g, a, 1] * body_g[k, 1] + rot[g, a, 2] * body_g[k, 2]
+    rx = out_x[p, 0] - gx[g, 0]
+    ry = out_x[p, 1] - gx[g, 1]
+    rz = out_x[p, 2] - gx[g, 2]
+    out_v[p, 0] = gv[g, 0] + gw[g, 1] * rz - gw[g, 2] * ry
+    out_v[p, 1] = gv[g, 1] + gw[g, 2] * rx - gw[g, 0] * rz
+    out_v[p, 2] = gv[g, 2] + gw[g, 0] * ry - gw[g, 1] * rx
+
+
+_place_body = cpu(place_body)
+
+
 @numba.njit(**JIT_PARALLEL)
 def place(order, grain, body_x, body_n, body_g, gx, rot, gv, gw, out_x, out_v, out_n, out_g):
     """World position, velocity, normal and ghost of boundary particles ``order[k]``.
@@ -80,15 +102,4 @@ def place(order, grain, body_x, body_n, body_g, gx, rot, gv, gw, out_x, out_v, o
     body_* its body-frame data; rot (G, 3, 3) body → world.
     """
     for k in numba.prange(order.shape[0]):
-        p = order[k]
-        g = grain[k]
-        for a in range(3):
-            out_x[p, a] = gx[g, a] + rot[g, a, 0] * body_x[k, 0] + rot[g, a, 1] * body_x[k, 1] + rot[g, a, 2] * body_x[k, 2]
-            out_n[p, a] = rot[g, a, 0] * body_n[k, 0] + rot[g, a, 1] * body_n[k, 1] + rot[g, a, 2] * body_n[k, 2]
-            out_g[p, a] = gx[g, a] + rot[g, a, 0] * body_g[k, 0] + rot[g, a, 1] * body_g[k, 1] + rot[g, a, 2] * body_g[k, 2]
-        rx = out_x[p, 0] - gx[g, 0]
-        ry = out_x[p, 1] - gx[g, 1]
-        rz = out_x[p, 2] - gx[g, 2]
-        out_v[p, 0] = gv[g, 0] + gw[g, 1] * rz - gw[g, 2] * ry
-        out_v[p, 1] = gv[g, 1] + gw[g, 2] * rx - gw[g, 0] * rz
-        out_v[p, 2] = gv[g, 2] + gw[g, 0] * ry - gw[g, 1] * rx
+        _place_body(k, order, grain, body_x, body_n, body_g, gx, rot, gv, gw, out_x, out_v, out_n, out_g)

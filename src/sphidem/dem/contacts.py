@@ -19,7 +19,7 @@ step to step by merging the sorted pair lists.
 
 **Dashpot.** Each node carries its spring; each contact (a pair, or a grain and a wall) one
 dashpot C = 2ζ√(m* K_c), K_c the summed stiffness of its nodes in contact now, acting at their
-stiffness-weighted centroid along their mean normal (:func:`contact_law.contact_dashpot`): the
+stiffness-weighted centroid along their mean normal (:func:`sphidem.physics.contact.contact_dashpot`): the
 contact is a spring–dashpot of damping ratio ζ whatever the number of nodes touching, and
 rolling is free of dashpot resistance. ζ is ζ(e, p) for the contact's measured stiffening
 exponent p (:mod:`sphidem.dem.restitution`), so flat, rounded and edge contacts all
@@ -33,9 +33,8 @@ import math
 import numba
 import numpy as np
 
-from ..grains.levelset_kernels import phi_grad_flat
+from ..backends.cpu.laws import contact_dashpot, node_force, phi_grad_flat
 from ..precision import JIT, JIT_PARALLEL
-from .contact_law import contact_dashpot, node_force
 from .restitution import zeta_at
 
 

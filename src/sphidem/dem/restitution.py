@@ -22,7 +22,7 @@ import numba
 import numpy as np
 
 from ..precision import JIT
-from .contact_law import damping_ratio
+from ..backends.cpu.laws import damping_ratio
 
 P_GRID = np.linspace(1.0, 4.0, 13)
 """contact exponents tabulated (p is clamped to this range)"""

@@ -5,6 +5,8 @@ from __future__ import annotations
 import numba
 import numpy as np
 
+from ..backends.compile import plain
+from ..backends.cpu.compiler import cpu
 from ..precision import JIT
 
 OVERLAP_LIMIT = 0.5
@@ -42,22 +44,31 @@ def check_state(state, solver, case) -> None:
                           "is too large or the stiffness too low for these speeds")
 
 
+@plain
+def outlier_body(i, x, rho, lo, hi, size, open_top, tol, rho_lo, rho_hi, out, dense):
+    """Particle i: ``out[i]`` (left the domain [lo, hi] or more than ``tol`` behind a tank wall,
+    see :func:`through_walls`), ``dense[i]`` (density out of [rho_lo, rho_hi]); returns whether
+    either is set."""
+    o = False
+    for a in range(3):
+        o = o or x[i, a] < lo[a] or x[i, a] > hi[a] or x[i, a] < -tol
+    o = o or x[i, 0] > size[0] + tol or x[i, 1] > size[1] + tol
+    o = o or (not open_top and x[i, 2] > size[2] + tol)
+    d = rho[i] < rho_lo or rho[i] > rho_hi
+    out[i] = o
+    dense[i] = d
+    return o or d
+
+
+_outlier_body = cpu(outlier_body)
+
+
 @numba.njit(**JIT)
-def _fluid_outliers(x, rho, lo, hi, size, open_top, tol, rho_lo, rho_hi, out, dense):
-    """One pass over the fluid: ``out`` (left the domain [lo, hi] or more than ``tol`` behind a
-    tank wall, see :func:`through_walls`), ``dense`` (density out of [rho_lo, rho_hi]);
-    returns how many particles are flagged."""
+def fluid_outliers(x, rho, lo, hi, size, open_top, tol, rho_lo, rho_hi, out, dense):
+    """:func:`outlier_body` over the fluid; returns how many particles are flagged."""
     n = 0
     for i in range(x.shape[0]):
-        o = False
-        for a in range(3):
-            o = o or x[i, a] < lo[a] or x[i, a] > hi[a] or x[i, a] < -tol
-        o = o or x[i, 0] > size[0] + tol or x[i, 1] > size[1] + tol
-        o = o or (not open_top and x[i, 2] > size[2] + tol)
-        d = rho[i] < rho_lo or rho[i] > rho_hi
-        out[i] = o
-        dense[i] = d
-        n += o or d
+        n += _outlier_body(i, x, rho, lo, hi, size, open_top, tol, rho_lo, rho_hi, out, dense)
     return n
 
 
@@ -68,8 +79,8 @@ def through_walls(x, size, open_top: bool, dp: float) -> np.ndarray:
     x = np.ascontiguousarray(x, float)
     out, dense = np.empty(len(x), np.bool_), np.empty(len(x), np.bool_)
     inf = np.full(3, np.inf)
-    _fluid_outliers(x, np.zeros(len(x)), -inf, inf, np.asarray(size, float), bool(open_top), 0.5 * dp,
-                    -np.inf, np.inf, out, dense)
+    fluid_outliers(x, np.zeros(len(x)), -inf, inf, np.asarray(size, float), bool(open_top), 0.5 * dp,
+                   -np.inf, np.inf, out, dense)
     return out
 
 
@@ -79,15 +90,14 @@ def check_fluid(fluid, case) -> np.ndarray:
     700-1300 kg/m³ for water), as DualSPHysics does with its domain and density limits; stop
     the run when more than ``run.max_fluid_out_fraction`` of the fluid has been excluded.
     Returns the ids excluded now."""
-    x = fluid.fluid_x
     rho0 = fluid.params.rho0
     lo, hi = case.run.rho_out
-    n = x.shape[0]
-    out, dense = np.empty(n, np.bool_), np.empty(n, np.bool_)
-    if not _fluid_outliers(x, fluid.fluid_rho, np.asarray(fluid.domain_lo, float), np.asarray(fluid.domain_hi, float),
-                           np.asarray(case.domain.size, float), bool(case.domain.open_top), 0.5 * fluid.params.dp,
-                           lo * rho0, hi * rho0, out, dense):
+    out, dense = fluid.outliers(np.asarray(case.domain.size, float), bool(case.domain.open_top),
+                                0.5 * fluid.params.dp, lo * rho0, hi * rho0)
+    if out is None:
         return np.zeros(0, np.int64)
+    x = fluid.fluid_x
+    n = x.shape[0]
     where = f"step {fluid.n_steps}, t = {fluid.t:.6g} s"
     # above the walls' top: left through the open top (the one acceptable way out); else a wall
     top = out & (x[:, 2] > float(case.domain.size[2])) if case.domain.open_top else np.zeros(n, bool)

@@ -100,11 +100,11 @@ class Run:
             self.fluid.set_parallel(parallel)
         self.coupled = None
         if self.fluid is not None and self.model is not None:
-            from ..coupling import CoupledSystem
+            from ..backends import coupled_system_class
             from ..sph import wall_layers
 
             layers = wall_layers(self.fluid.h, self.fluid.params.dp)
-            self.coupled = CoupledSystem(self.fluid, self.solver, self.state, layers,
+            self.coupled = coupled_system_class(case.run.backend)(self.fluid, self.solver, self.state, layers,
                                          ghost_in_solid=case.sph.ghost_in_solid,
                                          tank_size=case.domain.size, open_top=case.domain.open_top,
                                          lattice_pose=((scene.state.x.copy(), scene.state.q.copy())

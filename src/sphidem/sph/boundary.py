@@ -58,11 +58,14 @@ import numba
 import numpy as np
 from numba import prange
 
-from ..precision import INDEX, JIT_PAIRS, JIT_PAIRS_PARALLEL, REAL
-from .interaction import momentum_pair
-from .neighbours import REACH, block_empty, cell_range, row_window
+from ..backends.compile import plain
+from ..backends.cpu.compiler import cpu
+from ..physics.kernel import wendland_f_near, wendland_wf_near
+from ..physics.mdbc import linear_extrapolation, solve4
+from ..physics.sph_pairs import continuity_pair, momentum_pair
+from ..precision import INDEX, JIT_PAIRS_PARALLEL, REAL
+from .cell_walk import REACH, block_empty, cell_range, row_window
 from .columns import position_columns
-from .kernel import wendland_f_near, wendland_wf_near
 
 FIXED_WALL = -1
 """Body id of the fixed tank walls."""
@@ -147,50 +150,14 @@ def tank_walls(size, dp, n_layers, body=FIXED_WALL):
 
 
 # --------------------------------------------------------------------------------------------
-# 4×4 solve for mDBC (cofactors, scalars only)
-
-
-@numba.njit(**JIT_PAIRS)
-def solve4(a00, a01, a02, a03, a10, a11, a12, a13, a20, a21, a22, a23, a30, a31, a32, a33,
-           b0, b1, b2, b3):
-    """Solve A x = b for a 4×4 A by cofactors; returns (det, x0, x1, x2, x3).
-
-    x is meaningless when det is 0 or tiny; the caller checks det first.
-    """
-    s0 = a00 * a11 - a10 * a01
-    s1 = a00 * a12 - a10 * a02
-    s2 = a00 * a13 - a10 * a03
-    s3 = a01 * a12 - a11 * a02
-    s4 = a01 * a13 - a11 * a03
-    s5 = a02 * a13 - a12 * a03
-    c5 = a22 * a33 - a32 * a23
-    c4 = a21 * a33 - a31 * a23
-    c3 = a21 * a32 - a31 * a22
-    c2 = a20 * a33 - a30 * a23
-    c1 = a20 * a32 - a30 * a22
-    c0 = a20 * a31 - a30 * a21
-    det = s0 * c5 - s1 * c4 + s2 * c3 + s3 * c2 - s4 * c1 + s5 * c0
-    if det == 0.0:
-        return 0.0, 0.0, 0.0, 0.0, 0.0
-    inv = 1.0 / det
-    x0 = ((a11 * c5 - a12 * c4 + a13 * c3) * b0 + (-a01 * c5 + a02 * c4 - a03 * c3) * b1
-          + (a31 * s5 - a32 * s4 + a33 * s3) * b2 + (-a21 * s5 + a22 * s4 - a23 * s3) * b3) * inv
-    x1 = ((-a10 * c5 + a12 * c2 - a13 * c1) * b0 + (a00 * c5 - a02 * c2 + a03 * c1) * b1
-          + (-a30 * s5 + a32 * s2 - a33 * s1) * b2 + (a20 * s5 - a22 * s2 + a23 * s1) * b3) * inv
-    x2 = ((a10 * c4 - a11 * c2 + a13 * c0) * b0 + (-a00 * c4 + a01 * c2 - a03 * c0) * b1
-          + (a30 * s4 - a31 * s2 + a33 * s0) * b2 + (-a20 * s4 + a21 * s2 - a23 * s0) * b3) * inv
-    x3 = ((-a10 * c3 + a11 * c1 - a12 * c0) * b0 + (a00 * c3 - a01 * c1 + a02 * c0) * b1
-          + (-a30 * s3 + a31 * s1 - a32 * s0) * b2 + (a20 * s3 - a21 * s1 + a22 * s0) * b3) * inv
-    return det, x0, x1, x2, x3
-
-
-# --------------------------------------------------------------------------------------------
 # mDBC density at the boundary particles
 
 
-@numba.njit(**JIT_PAIRS)
-def _mdbc_body(b, bx, bghost, fcol, fmass, origin, inv_cell, dims, f_start,
-               h, a_d, rho0, det_limit, gx, gy, gz, c0, brho, bwet):
+@plain(options="pairs")
+def mdbc_body(b, bx, bghost, fcol, fmass, origin, inv_cell, dims, f_start,
+              h, a_d, rho0, det_limit, gx, gy, gz, c0, brho, bwet):
+    """mDBC density ``brho[b]`` and wet flag ``bwet[b]`` of boundary particle b from the fluid
+    around its ghost node (the module text)."""
     fx = fcol[0]
     fy = fcol[1]
     fz = fcol[2]
@@ -273,12 +240,15 @@ def _mdbc_body(b, bx, bghost, fcol, fmass, origin, inv_cell, dims, f_start,
     det, rg, drx, dry, drz = solve4(a00, a01, a02, a03, a10, a11, a12, a13,
                                     a20, a21, a22, a23, a30, a31, a32, a33, r0, r1, r2_, r3)
     if abs(det) >= det_limit:
-        rho = rg + drx * (bx[b, 0] - gpx) + dry * (bx[b, 1] - gpy) + drz * (bx[b, 2] - gpz)
+        rho = linear_extrapolation(rg, drx, dry, drz, bx[b, 0] - gpx, bx[b, 1] - gpy, bx[b, 2] - gpz)
     else:
         # zeroth order: the Shepard value, carried from r_c to r_b hydrostatically
         rho = rho_s + k_hyd * (gx * (bx[b, 0] - ccx) + gy * (bx[b, 1] - ccy)
                                + gz * (bx[b, 2] - ccz))
     brho[b] = max(rho, rho0)
+
+
+_mdbc_body = cpu(mdbc_body)
 
 
 @numba.njit(**JIT_PAIRS_PARALLEL)
@@ -309,9 +279,10 @@ def mdbc_density_parallel(bx, bghost, fx, frho, fmass, origin, inv_cell, dims, f
 # fluid → boundary: the acceleration each boundary particle receives
 
 
-@numba.njit(**JIT_PAIRS)
-def _boundary_body(b, bx, bv, brho, bp, bwet, p_wet, fcol, fmass,
-                   origin, inv_cell, dims, f_start, h, a_d, eta2, alpha, c0, nu, bacc):
+@plain(options="pairs")
+def boundary_body(b, bx, bv, brho, bp, bwet, p_wet, fcol, fmass,
+                  origin, inv_cell, dims, f_start, h, a_d, eta2, alpha, c0, nu, bacc):
+    """The acceleration ``bacc[b]`` that its fluid neighbours give boundary particle b."""
     fx = fcol[0]
     fy = fcol[1]
     fz = fcol[2]
@@ -382,6 +353,48 @@ def _boundary_body(b, bx, bv, brho, bp, bwet, p_wet, fcol, fmass,
     bacc[b, 2] = az
 
 
+_boundary_body = cpu(boundary_body)
+
+
+@plain(options="pairs")
+def dbc_rate_body(b, bx, bv, brho, fcol, fmass, origin, inv_cell, dims, f_start, h, a_d, out):
+    """DBC density rate dρ_b/dt = ρ_b Σ_f (m_f/ρ_f) v_bf·∇_bW_bf of boundary particle b, by a
+    gather over its fluid neighbours (the CUDA backend's; the CPU takes the same terms from the
+    fluid pass, :mod:`sphidem.sph.chunks`)."""
+    fx = fcol[0]
+    fy = fcol[1]
+    fz = fcol[2]
+    fvx = fcol[3]
+    fvy = fcol[4]
+    fvz = fcol[5]
+    frho = fcol[6]
+    xb = bx[b, 0]
+    yb = bx[b, 1]
+    zb = bx[b, 2]
+    r2max = 4.0 * h * h
+    inv_h = 1.0 / h
+    f_coef = -5.0 * a_d / (h * h)
+    s = 0.0
+    cx = min(max(int((xb - origin[0]) * inv_cell), 0), dims[0] - 1)
+    cy = min(max(int((yb - origin[1]) * inv_cell), 0), dims[1] - 1)
+    cz = min(max(int((zb - origin[2]) * inv_cell), 0), dims[2] - 1)
+    if not block_empty(cx, cy, cz, dims, f_start):
+        for zz in range(max(cz - REACH, 0), min(cz + REACH, dims[2] - 1) + 1):
+            for yy in range(max(cy - REACH, 0), min(cy + REACH, dims[1] - 1) + 1):
+                base = dims[0] * (yy + dims[1] * zz)
+                x0, x1 = row_window(xb, yb, zb, cx, yy, zz, origin, inv_cell, dims, r2max)
+                lo, hi = cell_range(f_start, base, x0, x1)
+                for j in range(lo, hi):
+                    dx = fx[j] - xb
+                    dy = fy[j] - yb
+                    dz = fz[j] - zb
+                    r2 = dx * dx + dy * dy + dz * dz
+                    fr = wendland_f_near(r2, inv_h, f_coef) if r2 < r2max else 0.0
+                    dot = (fvx[j] - bv[b, 0]) * dx + (fvy[j] - bv[b, 1]) * dy + (fvz[j] - bv[b, 2]) * dz
+                    s += continuity_pair(fmass / frho[j], dot, fr)
+    out[b] = brho[b] * s
+
+
 @numba.njit(**JIT_PAIRS_PARALLEL)
 def boundary_pass_parallel(targets, bx, bv, brho, bp, bwet, p_wet, fcol, fmass,
                            origin, inv_cell, dims, f_start, h, a_d, eta2, alpha, c0, nu, bacc):
@@ -400,42 +413,55 @@ def boundary_pass_parallel(targets, bx, bv, brho, bp, bwet, p_wet, fcol, fmass,
 _CHUNKS = 64
 
 
+@plain(options="pairs")
+def force_torque_chunk(c, nchunk, targets, bx, bacc, bmass, body, centres, buf):
+    """Chunk c of ``nchunk`` fixed chunks of the boundary entries ``targets``: each body's
+    Σ m a and Σ (r − x_B) × m a over its particles in the chunk, added to ``buf[c, body]``."""
+    n = targets.shape[0]
+    lo = (n * c) // nchunk
+    hi = (n * (c + 1)) // nchunk
+    for q in range(lo, hi):
+        p = targets[q]
+        k = body[p]
+        if k < 0 or k >= centres.shape[0]:
+            continue
+        fxp = bmass * bacc[p, 0]
+        fyp = bmass * bacc[p, 1]
+        fzp = bmass * bacc[p, 2]
+        rx = bx[p, 0] - centres[k, 0]
+        ry = bx[p, 1] - centres[k, 1]
+        rz = bx[p, 2] - centres[k, 2]
+        buf[c, k, 0] += fxp
+        buf[c, k, 1] += fyp
+        buf[c, k, 2] += fzp
+        buf[c, k, 3] += ry * fzp - rz * fyp
+        buf[c, k, 4] += rz * fxp - rx * fzp
+        buf[c, k, 5] += rx * fyp - ry * fxp
+
+
+_force_torque_chunk = cpu(force_torque_chunk)
+
+
 @numba.njit(**JIT_PAIRS_PARALLEL)
-def _force_torque_chunks(bx, bacc, bmass, body, centres, buf):
-    n = bx.shape[0]
-    nchunk = buf.shape[0]
-    for c in prange(nchunk):
-        lo = (n * c) // nchunk
-        hi = (n * (c + 1)) // nchunk
-        for p in range(lo, hi):
-            k = body[p]
-            if k < 0 or k >= centres.shape[0]:
-                continue
-            fxp = bmass * bacc[p, 0]
-            fyp = bmass * bacc[p, 1]
-            fzp = bmass * bacc[p, 2]
-            rx = bx[p, 0] - centres[k, 0]
-            ry = bx[p, 1] - centres[k, 1]
-            rz = bx[p, 2] - centres[k, 2]
-            buf[c, k, 0] += fxp
-            buf[c, k, 1] += fyp
-            buf[c, k, 2] += fzp
-            buf[c, k, 3] += ry * fzp - rz * fyp
-            buf[c, k, 4] += rz * fxp - rx * fzp
-            buf[c, k, 5] += rx * fyp - ry * fxp
+def _force_torque_chunks(targets, bx, bacc, bmass, body, centres, buf):
+    for c in prange(buf.shape[0]):
+        _force_torque_chunk(c, buf.shape[0], targets, bx, bacc, bmass, body, centres, buf)
 
 
-def body_force_torque(bound_x, bound_acc, bound_mass, bound_body, centres):
+def body_force_torque(bound_x, bound_acc, bound_mass, bound_body, centres, targets=None):
     """Fluid force F_B = Σ_p m_p a_p and torque Σ_p (r_p − x_B) × m_p a_p per body id.
 
     Bodies are ids 0..B−1 (``centres`` (B,3) m); particles with other ids (the fixed walls, −1)
-    are skipped. Partial sums go into fixed index chunks (a per-chunk buffer, not per thread),
-    summed in chunk order: the result is bitwise the same for any thread count.
+    are skipped; ``targets``: the entries to visit (default: all). Partial sums go into fixed
+    index chunks (a per-chunk buffer, not per thread), summed in chunk order: the result is
+    bitwise the same for any thread count.
     Returns force (B,3) N and torque (B,3) N·m.
     """
     centres = np.ascontiguousarray(centres, dtype=REAL).reshape(-1, 3)
     buf = np.zeros((_CHUNKS, centres.shape[0], 6), dtype=REAL)
-    _force_torque_chunks(bound_x, bound_acc, float(bound_mass), bound_body, centres, buf)
+    if targets is None:
+        targets = np.arange(bound_x.shape[0], dtype=INDEX)
+    _force_torque_chunks(targets, bound_x, bound_acc, float(bound_mass), bound_body, centres, buf)
     tot = np.zeros((centres.shape[0], 6), dtype=REAL)
     for c in range(_CHUNKS):
         tot += buf[c]

@@ -13,6 +13,7 @@ from dataclasses import asdict, dataclass, field, replace
 
 import numpy as np
 
+from ..backends import fluid_system_class, require
 from ..errors import InputError
 from ..precision import REAL
 from .boundary import tank_walls, wall_layers
@@ -59,8 +60,9 @@ def _params(dp, overrides):
     return replace(p, **overrides)
 
 
-def tank_system(params, tank_size, blocks, headroom=None):
-    """A :class:`FluidSystem` of fluid ``blocks`` [(lo, hi), ...] in the open box [0, tank_size]."""
+def tank_system(params, tank_size, blocks, headroom=None, backend="cpu"):
+    """A :class:`FluidSystem` of fluid ``blocks`` [(lo, hi), ...] in the open box [0, tank_size],
+    stepped by ``backend`` ("cpu" or "cuda", :mod:`sphidem.backends`)."""
     dp = params.dp
     h = params.hdp * dp
     size = np.asarray(tank_size, REAL)
@@ -70,7 +72,8 @@ def tank_system(params, tank_size, blocks, headroom=None):
     lo = -np.full(3, pad)
     hi = size + pad
     hi[2] = size[2] + (headroom if headroom is not None else 0.0)
-    return FluidSystem(params=params, fluid_x=fluid, bound=walls, domain_lo=lo, domain_hi=hi)
+    system = FluidSystem if backend == "cpu" else fluid_system_class(require(backend))
+    return system(params=params, fluid_x=fluid, bound=walls, domain_lo=lo, domain_hi=hi)
 
 
 def hydrostatic_case(dp, size=(0.1, 0.1, 0.12), depth=0.1, **overrides):
@@ -93,7 +96,7 @@ LOBOVSKY_SENSOR_Z = (0.003, 0.015, 0.03, 0.08)
 LOBOVSKY_GAUGE_X = (0.3, 0.865, 1.114, 1.3625)
 
 
-def dam_break_case(dp, **overrides):
+def dam_break_case(dp, backend="cpu", **overrides):
     """Lobovsky et al. (2014) dam break, H = 0.3 m: tank 1.61 × 0.15 × 0.6 m, column 0.6 × 0.3 m.
 
     Pressure sensors 1-4 on the downstream wall (x = 1.61 m) at z = 3, 15, 30, 80 mm, on the
@@ -104,7 +107,7 @@ def dam_break_case(dp, **overrides):
     p = _params(dp, overrides)
     size = np.asarray(LOBOVSKY_TANK, REAL)
     col = LOBOVSKY_COLUMN
-    sys = tank_system(p, size, [((0, 0, 0), (col[0], size[1], col[1]))])
+    sys = tank_system(p, size, [((0, 0, 0), (col[0], size[1], col[1]))], backend=backend)
     yc = 0.5 * size[1]
     pts = np.array([[size[0] - 0.5 * dp, yc, z] for z in LOBOVSKY_SENSOR_Z])
     gauges = np.array([[x, yc] for x in LOBOVSKY_GAUGE_X])

@@ -11,24 +11,35 @@ on a GPU). Packing costs one copy per interaction into buffers kept between call
 import numba
 import numpy as np
 
+from ..backends.compile import plain
+from ..backends.cpu.compiler import cpu
 from ..precision import JIT, REAL
 
 WIDTH = 8
 """Columns: x, y, z (0-2), vx, vy, vz (3-5), ρ (6), P (7)."""
 
 
+@plain
+def pack_body(k, x, v, rho, p, order, out):
+    """Column entry k: the state of particle ``order[k]``."""
+    j = order[k]
+    out[0, k] = x[j, 0]
+    out[1, k] = x[j, 1]
+    out[2, k] = x[j, 2]
+    out[3, k] = v[j, 0]
+    out[4, k] = v[j, 1]
+    out[5, k] = v[j, 2]
+    out[6, k] = rho[j]
+    out[7, k] = p[j]
+
+
+_pack_body = cpu(pack_body)
+
+
 @numba.njit(**JIT)
 def _pack(x, v, rho, p, order, out):
     for k in range(order.shape[0]):
-        j = order[k]
-        out[0, k] = x[j, 0]
-        out[1, k] = x[j, 1]
-        out[2, k] = x[j, 2]
-        out[3, k] = v[j, 0]
-        out[4, k] = v[j, 1]
-        out[5, k] = v[j, 2]
-        out[6, k] = rho[j]
-        out[7, k] = p[j]
+        _pack_body(k, x, v, rho, p, order, out)
 
 
 def pack_columns(x, v, rho, p, order, out=None):

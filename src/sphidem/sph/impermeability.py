@@ -12,7 +12,7 @@ The condition the surface must hold is impermeability, (v − v_s)·n ≥ 0 on t
 each step, a fluid particle found behind a solid's exact surface (the tank's planes; a grain's
 level set φ > 0) is put back onto the surface along its normal n (pointing into the fluid), and
 its velocity relative to the surface loses its normal component if that points into the solid
-(a perfectly inelastic contact, :func:`surface_contact`). The momentum it loses goes to the
+(a perfectly inelastic contact, :func:`sphidem.physics.impermeability.surface_contact`). The momentum it loses goes to the
 grain (:mod:`sphidem.coupling.coupled_step`); a tank wall takes it. Every correction is counted
 with the volume of water it moves back across the surface, the depth and the impulse (``FluidSystem.penetration``,
 in ``leaks.csv`` and ``summary.json``), so that the correction is seen, not hidden.
@@ -26,8 +26,11 @@ import numba
 import numpy as np
 from numba import prange
 
-from ..grains.levelset_kernels import phi_grad_flat
-from ..precision import JIT, JIT_PARALLEL, REAL
+from ..backends.compile import plain
+from ..backends.cpu.compiler import cpu
+from ..physics.impermeability import surface_contact, two_surface_contact
+from ..physics.levelset import phi_grad_flat
+from ..precision import JIT_PARALLEL, REAL
 
 WALL = -2
 """``solid_surfaces``' name for the tank walls among the solids a particle was put out of"""
@@ -43,14 +46,41 @@ m³); the impulse Σ m|Δv| (N·s); the deepest correction (m); per tank walls a
 net impulse the grains received, −Σ m Δv (N·s, x y z)."""
 
 
-@numba.njit(**JIT)
-def surface_contact(depth, nx, ny, nz, ux, uy, uz):
-    """A fluid particle ``depth`` ≥ 0 behind a surface with unit normal n (into the fluid), with
-    velocity u = v − v_s relative to the surface: returns the shift depth·n of its position and
-    the change −min(u·n, 0) n of its velocity (the normal approach removed, the rest kept)."""
-    un = ux * nx + uy * ny + uz * nz
-    c = -min(un, 0.0)
-    return depth * nx, depth * ny, depth * nz, c * nx, c * ny, c * nz
+@plain
+def tank_plane_body(i, x, v, size, open_top, margin, depth, dv):
+    """Particle i of :func:`tank_planes`."""
+    top = size[2]
+    d = 0.0
+    dv0 = 0.0
+    dv1 = 0.0
+    dv2 = 0.0
+    sides = (not open_top) or x[i, 2] <= top
+    for a in range(3):
+        lo = x[i, a] < 0.0
+        hi = x[i, a] > size[a] and (sides if a < 2 else not open_top)
+        if lo or hi:
+            n = 1.0 if lo else -1.0
+            da = -x[i, a] if lo else x[i, a] - size[a]
+            sx, sy, sz, cx, cy, cz = surface_contact(da + margin, n if a == 0 else 0.0,
+                                               n if a == 1 else 0.0, n if a == 2 else 0.0,
+                                               v[i, 0], v[i, 1], v[i, 2])
+            x[i, 0] += sx
+            x[i, 1] += sy
+            x[i, 2] += sz
+            v[i, 0] += cx
+            v[i, 1] += cy
+            v[i, 2] += cz
+            dv0 += cx
+            dv1 += cy
+            dv2 += cz
+            d = max(d, da)
+    depth[i] = d
+    dv[i, 0] = dv0
+    dv[i, 1] = dv1
+    dv[i, 2] = dv2
+
+
+_tank_plane_body = cpu(tank_plane_body)
 
 
 @numba.njit(**JIT_PARALLEL)
@@ -58,36 +88,8 @@ def tank_planes(x, v, size, open_top, margin, depth, dv):
     """Impermeable tank walls, the planes 0 and ``size`` of each axis (no top plane when
     ``open_top``; above an open top's height the side planes do not reach). Corrects x, v in
     place; ``depth`` (N,) m and ``dv`` (N, 3) m/s receive each particle's correction (0 if none)."""
-    top = size[2]
     for i in prange(x.shape[0]):
-        d = 0.0
-        dv0 = 0.0
-        dv1 = 0.0
-        dv2 = 0.0
-        sides = (not open_top) or x[i, 2] <= top
-        for a in range(3):
-            lo = x[i, a] < 0.0
-            hi = x[i, a] > size[a] and (sides if a < 2 else not open_top)
-            if lo or hi:
-                n = 1.0 if lo else -1.0
-                da = -x[i, a] if lo else x[i, a] - size[a]
-                sx, sy, sz, cx, cy, cz = surface_contact(da + margin, n if a == 0 else 0.0,
-                                                         n if a == 1 else 0.0, n if a == 2 else 0.0,
-                                                         v[i, 0], v[i, 1], v[i, 2])
-                x[i, 0] += sx
-                x[i, 1] += sy
-                x[i, 2] += sz
-                v[i, 0] += cx
-                v[i, 1] += cy
-                v[i, 2] += cz
-                dv0 += cx
-                dv1 += cy
-                dv2 += cz
-                d = max(d, da)
-        depth[i] = d
-        dv[i, 0] = dv0
-        dv[i, 1] = dv1
-        dv[i, 2] = dv2
+        _tank_plane_body(i, x, v, size, open_top, margin, depth, dv)
 
 
 class GrainBins:
@@ -108,7 +110,7 @@ class GrainBins:
         self.start = np.searchsorted(flat[self.order], np.arange(ncell + 1)).astype(np.int64)
 
 
-@numba.njit(**JIT)
+@plain
 def _deepest_grains(px, py, pz, gx, rot, shape_of, radius, phi_flat, phi_start, phi_dims, phi_origin,
                     phi_inv_h, bins_lo, inv_cell, bins_dims, bins_start, bins_order):
     """The two grains the point lies deepest inside (φ > 0): (k1, d1, n1x, n1y, n1z, k2, d2, n2x,
@@ -156,7 +158,7 @@ def _deepest_grains(px, py, pz, gx, rot, shape_of, radius, phi_flat, phi_start, 
     return k1, d1, n1x, n1y, n1z, k2, d2, n2x, n2y, n2z
 
 
-@numba.njit(**JIT)
+@plain
 def _deepest_plane(px, py, pz, size, open_top):
     """The tank plane the point lies deepest behind: (depth (m), n into the tank); depth 0 if none."""
     sides = (not open_top) or pz <= size[2]
@@ -177,7 +179,7 @@ def _deepest_plane(px, py, pz, size, open_top):
     return d, nx, ny, nz
 
 
-@numba.njit(**JIT)
+@plain
 def _surface_velocity(k, px, py, pz, gx, gv, gw):
     rx = px - gx[k, 0]
     ry = py - gx[k, 1]
@@ -186,7 +188,7 @@ def _surface_velocity(k, px, py, pz, gx, gv, gw):
             gv[k, 2] + gw[k, 0] * ry - gw[k, 1] * rx)
 
 
-@numba.njit(**JIT)
+@plain
 def _approach(k, nx, ny, nz, wx, wy, wz, p, v, gx, gv, gw):
     """The normal of solid k (a grain, or the wall w where k < 0) and the particle's normal speed
     relative to that surface, (v − v_s)·n (negative: approaching)."""
@@ -196,39 +198,116 @@ def _approach(k, nx, ny, nz, wx, wy, wz, p, v, gx, gv, gw):
     return nx, ny, nz, (v[0] - sx) * nx + (v[1] - sy) * ny + (v[2] - sz) * nz
 
 
-@numba.njit(**JIT)
-def two_surface_contact(u1, u2, c):
-    """A particle against two surfaces at once, with normal approach speeds u_i = (v − v_i)·n_i
-    (negative: approaching) and c = n1·n2: the multipliers (a, b) ≥ 0 of the smallest change
-    Δv = a n1 + b n2 after which it approaches neither, u1 + a + bc ≥ 0 and u2 + ac + b ≥ 0 (the
-    projection onto the cone of allowed velocities). Removing the two approaches one after the
-    other can leave the first violated where the normals are nearly opposite, as in a wedge.
+@plain
+def solid_surface_body(i, x, v, gx, gv, gw, rot, shape_of, radius, phi_flat, phi_start, phi_dims,
+                       phi_origin, phi_inv_h, bins_lo, bins_cell, bins_dims, bins_start, bins_order,
+                       walls, size, open_top, margin, max_step, depth, who, dv, wall_depth, wall_dv):
+    """Particle i of :func:`solid_surfaces`."""
+    inv_cell = 1.0 / bins_cell
+    for q in range(3):
+        depth[i, q] = 0.0
+        who[i, q] = -1
+        for a in range(3):
+            dv[i, q, a] = 0.0
+    wall_depth[i] = 0.0
+    wall_dv[i, 0] = 0.0
+    wall_dv[i, 1] = 0.0
+    wall_dv[i, 2] = 0.0
+    last = -1  # the solid the previous pass put the particle out of: a grain, WALL, or -1
+    lx = ly = lz = 0.0  # its outward normal there
+    for _ in range(6):
+        k1, d1, n1x, n1y, n1z, k2, d2, n2x, n2y, n2z = _deepest_grains(
+            x[i, 0], x[i, 1], x[i, 2], gx, rot, shape_of, radius, phi_flat, phi_start, phi_dims,
+            phi_origin, phi_inv_h, bins_lo, inv_cell, bins_dims, bins_start, bins_order)
+        dw = wx = wy = wz = 0.0
+        if walls:
+            dw, wx, wy, wz = _deepest_plane(x[i, 0], x[i, 1], x[i, 2], size, open_top)
+        if k1 < 0 and dw == 0.0:
+            break
+        # the second solid: another grain, or a wall
+        two = k2 >= 0 or (k1 >= 0 and dw > 0.0)
+        if k1 >= 0 and k2 < 0 and dw > 0.0:
+            d2, n2x, n2y, n2z = dw, wx, wy, wz
+        if not two and last != -1 and last != (k1 if k1 >= 0 else WALL) and (k1 >= 0 or last >= 0):
+            # out of one solid into the next (between two grains, or a grain and the floor,
+            # put out of each in turn): both at once, the one just left at depth 0 along its
+            # normal there, or the passes alternate and end inside one of them
+            two = True
+            if k1 < 0:  # in the wall now, out of grain `last` before
+                k1, d1, n1x, n1y, n1z = -1, dw, wx, wy, wz
+                k2, d2, n2x, n2y, n2z = last, 0.0, lx, ly, lz
+            elif last == WALL:
+                k2, d2, n2x, n2y, n2z = -1, 0.0, lx, ly, lz
+                wx, wy, wz = lx, ly, lz
+            else:
+                k2, d2, n2x, n2y, n2z = last, 0.0, lx, ly, lz
+        if two:
+            last = -1
+        else:
+            if k1 < 0:  # a wall only
+                d1, n1x, n1y, n1z = dw, wx, wy, wz
+            last = k1 if k1 >= 0 else WALL
+            lx, ly, lz = n1x, n1y, n1z
+        if not two:
+            ux = n1x
+            uy = n1y
+            uz = n1z
+            step = d1 + margin
+        else:
+            ux = n1x + n2x
+            uy = n1y + n2y
+            uz = n1z + n2z
+            un = math.sqrt(ux * ux + uy * uy + uz * uz)
+            if un < 1e-6:  # exactly opposite normals: leave along the deeper one
+                ux, uy, uz = n1x, n1y, n1z
+                step = d1 + margin
+            else:
+                ux /= un
+                uy /= un
+                uz /= un
+                # along u = (n1 + n2)/|n1 + n2| each depth falls by s u·n_i = s|n1 + n2|/2:
+                # the step that clears both tangent planes at once (near a contact's lens
+                # the normals are nearly opposite and the way out is sideways and long). Between
+                # two flat faces pressed together (a cube on a cube or on the floor) the lens
+                # is a slab, u·n_i → 0 and this step without bound (0.5 m was seen): at most
+                # max_step a pass, so that a particle stays among its neighbours
+                step = min(2.0 * max(d1, d2) / un + margin, max_step)
+        x[i, 0] += step * ux
+        x[i, 1] += step * uy
+        x[i, 2] += step * uz
+        # the velocity: no approach into either solid, relative to its surface
+        m1x, m1y, m1z, u1 = _approach(k1, n1x, n1y, n1z, wx, wy, wz, x[i], v[i], gx, gv, gw)
+        a = max(-u1, 0.0)
+        b = 0.0
+        m2x = m2y = m2z = 0.0
+        if two:
+            m2x, m2y, m2z, u2 = _approach(k2, n2x, n2y, n2z, wx, wy, wz, x[i], v[i], gx, gv, gw)
+            a, b = two_surface_contact(u1, u2, m1x * m2x + m1y * m2y + m1z * m2z)
+        for side in range(2 if two else 1):
+            if side == 0:
+                k, cx, cy, cz, dk = k1, a * m1x, a * m1y, a * m1z, d1
+            else:
+                k, cx, cy, cz, dk = k2, b * m2x, b * m2y, b * m2z, d2
+            v[i, 0] += cx
+            v[i, 1] += cy
+            v[i, 2] += cz
+            if k < 0:
+                wall_depth[i] = max(wall_depth[i], dk)
+                wall_dv[i, 0] += cx
+                wall_dv[i, 1] += cy
+                wall_dv[i, 2] += cz
+            else:
+                q = 0
+                while q < 2 and who[i, q] >= 0 and who[i, q] != k:
+                    q += 1
+                who[i, q] = k
+                depth[i, q] = max(depth[i, q], dk)
+                dv[i, q, 0] += cx
+                dv[i, q, 1] += cy
+                dv[i, q, 2] += cz
 
-    Where the two surfaces close on the particle with nearly opposite normals (a squeeze, as in
-    the gap under a grain rocking on the floor), no velocity of finite size approaches neither:
-    the multipliers grow as (u1 + u2)/(1 − c²) and would hand the two solids equal and opposite
-    impulses without bound (a cube was kicked to 13 m/s by one particle so). When the projection
-    asks more of either multiplier than the sum of the approach speeds, each surface takes the
-    particle's approach to it alone, (−u1, −u2)⁺, the impulse of an inelastic collision with that
-    surface; what approach is left is corrected at the next step."""
-    if u1 >= 0.0 and u2 >= 0.0:
-        return 0.0, 0.0
-    bound = max(-u1, 0.0) + max(-u2, 0.0)
-    best_a = best_b = -1.0
-    if u1 < 0.0 and u2 + (-u1) * c >= 0.0:       # the first surface alone
-        best_a, best_b = -u1, 0.0
-    if u2 < 0.0 and u1 + (-u2) * c >= 0.0:       # the second alone, if it changes v less
-        if best_a < 0.0 or -u2 < best_a:
-            best_a, best_b = 0.0, -u2
-    if best_a >= 0.0:
-        return best_a, best_b
-    det = 1.0 - c * c
-    if det > 1e-9:                                # both: (v − v_i)·n_i = 0 for each
-        a = max((-u1 + c * u2) / det, 0.0)
-        b = max((-u2 + c * u1) / det, 0.0)
-        if a <= bound and b <= bound:
-            return a, b
-    return max(-u1, 0.0), max(-u2, 0.0)           # a squeeze, or parallel normals: each its own
+
+_solid_surface_body = cpu(solid_surface_body)
 
 
 @numba.njit(**JIT_PARALLEL)
@@ -244,109 +323,10 @@ def solid_surfaces(x, v, gx, gv, gw, rot, shape_of, radius, phi_flat, phi_start,
     most ``max_step`` (m) a pass. Up to 6 passes. Corrects x, v in place; ``depth`` (N, 3) m, ``who``
     (N, 3) grain (−1: none) and ``dv`` (N, 3, 3) m/s receive the corrections per grain (up to three
     grains), ``wall_depth`` (N,) and ``wall_dv`` (N, 3) those against the walls."""
-    inv_cell = 1.0 / bins_cell
     for i in prange(x.shape[0]):
-        for q in range(3):
-            depth[i, q] = 0.0
-            who[i, q] = -1
-            for a in range(3):
-                dv[i, q, a] = 0.0
-        wall_depth[i] = 0.0
-        wall_dv[i, 0] = 0.0
-        wall_dv[i, 1] = 0.0
-        wall_dv[i, 2] = 0.0
-        last = -1  # the solid the previous pass put the particle out of: a grain, WALL, or -1
-        lx = ly = lz = 0.0  # its outward normal there
-        for _ in range(6):
-            k1, d1, n1x, n1y, n1z, k2, d2, n2x, n2y, n2z = _deepest_grains(
-                x[i, 0], x[i, 1], x[i, 2], gx, rot, shape_of, radius, phi_flat, phi_start, phi_dims,
-                phi_origin, phi_inv_h, bins_lo, inv_cell, bins_dims, bins_start, bins_order)
-            dw = wx = wy = wz = 0.0
-            if walls:
-                dw, wx, wy, wz = _deepest_plane(x[i, 0], x[i, 1], x[i, 2], size, open_top)
-            if k1 < 0 and dw == 0.0:
-                break
-            # the second solid: another grain, or a wall
-            two = k2 >= 0 or (k1 >= 0 and dw > 0.0)
-            if k1 >= 0 and k2 < 0 and dw > 0.0:
-                d2, n2x, n2y, n2z = dw, wx, wy, wz
-            if not two and last != -1 and last != (k1 if k1 >= 0 else WALL) and (k1 >= 0 or last >= 0):
-                # out of one solid into the next (between two grains, or a grain and the floor,
-                # put out of each in turn): both at once, the one just left at depth 0 along its
-                # normal there, or the passes alternate and end inside one of them
-                two = True
-                if k1 < 0:  # in the wall now, out of grain `last` before
-                    k1, d1, n1x, n1y, n1z = -1, dw, wx, wy, wz
-                    k2, d2, n2x, n2y, n2z = last, 0.0, lx, ly, lz
-                elif last == WALL:
-                    k2, d2, n2x, n2y, n2z = -1, 0.0, lx, ly, lz
-                    wx, wy, wz = lx, ly, lz
-                else:
-                    k2, d2, n2x, n2y, n2z = last, 0.0, lx, ly, lz
-            if two:
-                last = -1
-            else:
-                if k1 < 0:  # a wall only
-                    d1, n1x, n1y, n1z = dw, wx, wy, wz
-                last = k1 if k1 >= 0 else WALL
-                lx, ly, lz = n1x, n1y, n1z
-            if not two:
-                ux = n1x
-                uy = n1y
-                uz = n1z
-                step = d1 + margin
-            else:
-                ux = n1x + n2x
-                uy = n1y + n2y
-                uz = n1z + n2z
-                un = math.sqrt(ux * ux + uy * uy + uz * uz)
-                if un < 1e-6:  # exactly opposite normals: leave along the deeper one
-                    ux, uy, uz = n1x, n1y, n1z
-                    step = d1 + margin
-                else:
-                    ux /= un
-                    uy /= un
-                    uz /= un
-                    # along u = (n1 + n2)/|n1 + n2| each depth falls by s u·n_i = s|n1 + n2|/2:
-                    # the step that clears both tangent planes at once (near a contact's lens
-                    # the normals are nearly opposite and the way out is sideways and long). Between
-                    # two flat faces pressed together (a cube on a cube or on the floor) the lens
-                    # is a slab, u·n_i → 0 and this step without bound (0.5 m was seen): at most
-                    # max_step a pass, so that a particle stays among its neighbours
-                    step = min(2.0 * max(d1, d2) / un + margin, max_step)
-            x[i, 0] += step * ux
-            x[i, 1] += step * uy
-            x[i, 2] += step * uz
-            # the velocity: no approach into either solid, relative to its surface
-            m1x, m1y, m1z, u1 = _approach(k1, n1x, n1y, n1z, wx, wy, wz, x[i], v[i], gx, gv, gw)
-            a = max(-u1, 0.0)
-            b = 0.0
-            m2x = m2y = m2z = 0.0
-            if two:
-                m2x, m2y, m2z, u2 = _approach(k2, n2x, n2y, n2z, wx, wy, wz, x[i], v[i], gx, gv, gw)
-                a, b = two_surface_contact(u1, u2, m1x * m2x + m1y * m2y + m1z * m2z)
-            for side in range(2 if two else 1):
-                if side == 0:
-                    k, cx, cy, cz, dk = k1, a * m1x, a * m1y, a * m1z, d1
-                else:
-                    k, cx, cy, cz, dk = k2, b * m2x, b * m2y, b * m2z, d2
-                v[i, 0] += cx
-                v[i, 1] += cy
-                v[i, 2] += cz
-                if k < 0:
-                    wall_depth[i] = max(wall_depth[i], dk)
-                    wall_dv[i, 0] += cx
-                    wall_dv[i, 1] += cy
-                    wall_dv[i, 2] += cz
-                else:
-                    q = 0
-                    while q < 2 and who[i, q] >= 0 and who[i, q] != k:
-                        q += 1
-                    who[i, q] = k
-                    depth[i, q] = max(depth[i, q], dk)
-                    dv[i, q, 0] += cx
-                    dv[i, q, 1] += cy
-                    dv[i, q, 2] += cz
+        _solid_surface_body(i, x, v, gx, gv, gw, rot, shape_of, radius, phi_flat, phi_start, phi_dims,
+                            phi_origin, phi_inv_h, bins_lo, bins_cell, bins_dims, bins_start, bins_order,
+                            walls, size, open_top, margin, max_step, depth, who, dv, wall_depth, wall_dv)
 
 
 def new_counters():

@@ -7,15 +7,19 @@ Corrector (forces at n+½): v^{n+1} = v^n + dt a^{n+½},  r^{n+1} = r^n + dt (v^
 Time step (from the forces at n):
   dt = CFL · min( min_a √(h/|a_a|),  h / (max(c0, 10 v_max) + h max_ab v_ab·r_ab/(r²+η²)) ).
 
-The element-wise updates are numpy expressions.
+The per-particle updates are plain functions (:func:`predictor_body`, :func:`corrector_body` and
+the DBC walls' twins), run here in prange loops and by the CUDA backend as kernels.
 """
 
 import math
 
 import numba
-import numpy as np
+from numba import prange
 
-from ..precision import JIT
+from ..backends.compile import plain
+from ..backends.cpu.compiler import cpu
+from ..precision import JIT, JIT_PARALLEL
+from ..threads import threads_for
 
 
 @numba.njit(**JIT)
@@ -34,11 +38,79 @@ def time_step(h, cfl, c0, acc, fluid_v, visc):
     """Variable CFL time step (s) from accelerations (N,3), velocities (N,3), viscous rates (N,)."""
     if acc.shape[0] == 0:
         return cfl * h / c0
-    a2, v2, viscmax = _maxima(acc, fluid_v, visc)
+    return time_step_from_maxima(h, cfl, c0, *_maxima(acc, fluid_v, visc))
+
+
+def time_step_from_maxima(h, cfl, c0, a2, v2, viscmax):
+    """The time step (s) from max |a|², max |v|² and the largest viscous rate."""
     amax, vmax = math.sqrt(a2), math.sqrt(v2)
     dt_f = math.sqrt(h / amax) if amax > 0.0 else math.inf
     dt_cv = h / (max(c0, 10.0 * vmax) + h * viscmax)
     return cfl * min(dt_f, dt_cv)
+
+
+@plain
+def predictor_body(i, x0, v0, rho_n, acc, drho, half, x, v, rho):
+    """Particle i: r = r^n + ½dt v^n, v = v^n + ½dt a^n, ρ = ρ^n + ½dt (dρ/dt)^n (``half`` = ½dt)."""
+    for a in range(3):
+        x[i, a] = x0[i, a] + half * v0[i, a]
+        v[i, a] = v0[i, a] + half * acc[i, a]
+    rho[i] = rho_n[i] + half * drho[i]
+
+
+@plain
+def corrector_body(i, x0, v0, rho_n, acc, drho, dt, x, v, rho):
+    """Particle i: v^{n+1} = v^n + dt a, r^{n+1} = r^n + dt (v^n + v^{n+1})/2,
+    ρ^{n+1} = ρ^n (2 − ε)/(2 + ε) with ε = −(dρ/dt)/ρ · dt (``rho`` holds ρ^{n+½} on entry)."""
+    eps = -(drho[i] / rho[i]) * dt
+    rho[i] = rho_n[i] * (2.0 - eps) / (2.0 + eps)
+    for a in range(3):
+        v1 = v0[i, a] + dt * acc[i, a]
+        x[i, a] = x0[i, a] + dt * 0.5 * (v0[i, a] + v1)
+        v[i, a] = v1
+
+
+@plain
+def wall_predictor_body(b, brho_n, bdrho, half, rho0, brho):
+    """DBC boundary particle b: ρ_b = max(ρ_b^n + ½dt (dρ_b/dt)^n, ρ0)."""
+    brho[b] = max(brho_n[b] + half * bdrho[b], rho0)
+
+
+@plain
+def wall_corrector_body(b, brho_n, bdrho, dt, rho0, brho):
+    """DBC boundary particle b: ρ_b = max(ρ_b^n (2 − ε)/(2 + ε), ρ0), ε = −(dρ_b/dt)/ρ_b · dt."""
+    beps = -(bdrho[b] / brho[b]) * dt
+    brho[b] = max(brho_n[b] * (2.0 - beps) / (2.0 + beps), rho0)
+
+
+_predictor_body = cpu(predictor_body)
+_corrector_body = cpu(corrector_body)
+_wall_predictor_body = cpu(wall_predictor_body)
+_wall_corrector_body = cpu(wall_corrector_body)
+
+
+@numba.njit(**JIT_PARALLEL)
+def _predictor(x0, v0, rho_n, acc, drho, half, x, v, rho):
+    for i in prange(x.shape[0]):
+        _predictor_body(i, x0, v0, rho_n, acc, drho, half, x, v, rho)
+
+
+@numba.njit(**JIT_PARALLEL)
+def _corrector(x0, v0, rho_n, acc, drho, dt, x, v, rho):
+    for i in prange(x.shape[0]):
+        _corrector_body(i, x0, v0, rho_n, acc, drho, dt, x, v, rho)
+
+
+@numba.njit(**JIT_PARALLEL)
+def _wall_predictor(brho_n, bdrho, half, rho0, brho):
+    for b in prange(brho.shape[0]):
+        _wall_predictor_body(b, brho_n, bdrho, half, rho0, brho)
+
+
+@numba.njit(**JIT_PARALLEL)
+def _wall_corrector(brho_n, bdrho, dt, rho0, brho):
+    for b in prange(brho.shape[0]):
+        _wall_corrector_body(b, brho_n, bdrho, dt, rho0, brho)
 
 
 def symplectic_step(system):
@@ -60,22 +132,16 @@ def symplectic_step(system):
     dt = time_step(s.h, s.params.cfl, s.c0, acc, v0, visc)
     s.check_time_step(dt)
     half = 0.5 * dt
-    s.fluid_x = x0 + half * v0
-    s.fluid_v = v0 + half * acc
-    s.fluid_rho = rho_n + half * drho
+    parallel = s.params.parallel
+    threads_for(parallel, _predictor, x0, v0, rho_n, acc, drho, half, s.fluid_x, s.fluid_v, s.fluid_rho)
     if not mdbc:
-        s.bound_rho = np.maximum(brho_n + half * bdrho, rho0)
+        threads_for(parallel, _wall_predictor, brho_n, bdrho, half, rho0, s.bound_rho)
 
     # corrector: forces at n + 1/2
     s.update_boundary("corrector", dt)
     acc, drho, bdrho, visc = s.forces(s.fluid_x, s.fluid_v, s.fluid_rho, s.bound_rho)
-    eps = -(drho / s.fluid_rho) * dt
-    s.fluid_rho = rho_n * (2.0 - eps) / (2.0 + eps)
-    v1 = v0 + dt * acc
-    s.fluid_x = x0 + dt * 0.5 * (v0 + v1)
-    s.fluid_v = v1
+    threads_for(parallel, _corrector, x0, v0, rho_n, acc, drho, dt, s.fluid_x, s.fluid_v, s.fluid_rho)
     if not mdbc:
-        beps = -(bdrho / s.bound_rho) * dt
-        s.bound_rho = np.maximum(brho_n * (2.0 - beps) / (2.0 + beps), rho0)
+        threads_for(parallel, _wall_corrector, brho_n, bdrho, dt, rho0, s.bound_rho)
     s.fluid_acc = acc
     return dt

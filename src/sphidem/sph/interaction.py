@@ -21,7 +21,8 @@ boundary densities are not fluid densities). Each particle writes only itself (g
 DBC the pass also hands each fluid–boundary pair's continuity term to the boundary particle
 (its density rate, without a gather of its own), into fixed chunks' windows summed in a fixed
 order (:mod:`sphidem.sph.chunks`): the pass gives the same bits on any number of threads. The
-per-pair laws are scalar functions (math only) reusable by a CUDA path. The neighbours are
+pair laws are those of :mod:`sphidem.physics.sph_pairs`, and the per-particle bodies here are
+plain functions too, compiled for the CPU below and for CUDA in :mod:`sphidem.backends.cuda`. The neighbours are
 read from columns in cell order (:mod:`sphidem.sph.columns`), and each cell row only over the x-cells that can
 reach the kernel sphere (:func:`sphidem.sph.neighbours.row_window`).
 """
@@ -31,56 +32,25 @@ import math
 import numba
 from numba import prange
 
+from ..backends.compile import plain
+from ..backends.cpu.compiler import cpu
+from ..physics.eos import floored_pressure
+from ..physics.kernel import wendland_f_near
+from ..physics.sph_pairs import (continuity_pair, diffusion_pair, hydrostatic_density_series,
+                                 momentum_pair)
 from ..precision import JIT_PAIRS, JIT_PAIRS_PARALLEL, bits_float, float_bits
-from .neighbours import REACH, cell_range, row_window
-from .kernel import wendland_f, wendland_f_near
+from .cell_walk import REACH, cell_range, row_window
 
 
-@numba.njit(**JIT_PAIRS)
-def artificial_viscosity(dot_rr2, h, alpha, c0, inv_rho_sum):
-    """Monaghan's Π_ab = −α c0 μ_ab/ρ̄_ab with μ_ab = h v_ab·r_ab/(r²+η²), ρ̄_ab = (ρ_a + ρ_b)/2;
-    0 when separating.
-
-    ``dot_rr2`` = v_ab·r_ab/(r²+η²) (1/s), ``inv_rho_sum`` = 1/(ρ_a + ρ_b) (m³/kg; the pair
-    loops share it with the laminar term). Written with ``min`` rather than a branch so that
-    the pair loops stay vectorisable.
-    """
-    return -2.0 * alpha * c0 * h * min(dot_rr2, 0.0) * inv_rho_sum
-
-
-@numba.njit(**JIT_PAIRS)
-def momentum_pair(p_a, p_b, inv_a, inv_b, wet, dot_rr2, inv_sum, fr, r2, inv_e, mass, h, alpha, c0, nu):
-    """The pair's share of dv_a/dt (eqs. 5-6), as (s, λ): s r_ab + λ v_ab (m/s²).
-
-    s = −m_b [wet·(P_a + P_b)/(ρ_a ρ_b) + Π_ab] F(r), λ = m_b 4ν F(r) r²/((ρ_a + ρ_b)(r² + η²));
-    ``inv_a``, ``inv_b`` = 1/ρ, ``inv_sum`` = 1/(ρ_a + ρ_b), ``inv_e`` = 1/(r² + η²), ``wet`` the
-    boundary neighbour's wet flag (1 for fluid). One law for the fluid pass's two loops and the
-    boundary pass (with a and b swapped there, so that action equals reaction).
-    """
-    s = -mass * (wet * (p_a + p_b) * inv_a * inv_b + artificial_viscosity(dot_rr2, h, alpha, c0, inv_sum)) * fr
-    lam = mass * 4.0 * nu * fr * r2 * inv_e * inv_sum
-    return s, lam
-
-
-@numba.njit(**JIT_PAIRS)
-def hydrostatic_density_series(u, rho0):
-    """ρ0[(1 + u)^{1/7} − 1] by its binomial series to u⁵ (kg/m³).
-
-    The truncation error is below 0.023 u⁶ ρ0 for |u| ≤ 0.3: 3e-10·ρ0 at |u| = 0.05. In the
-    fluid pass u = ρ0 g dz/B with |dz| < 2h, so |u| < 14 g h/c0² ≤ 0.14 h/H_swl (c0 ≥
-    10√(g H_swl)): below 0.05 for any still-water height above 2.8 h, below 0.28 (error
-    < 1.1e-5·ρ0, a thousandth of the density's own fluctuations) for a layer one particle deep. A pow per pair would
-    cost a third of the fluid pass and keep it from vectorising.
-    """
-    return rho0 * u * (1.0 / 7.0 + u * (-3.0 / 49.0 + u * (13.0 / 343.0 + u * (
-        -65.0 / 2401.0 + u * (351.0 / 16807.0)))))
-
-
-@numba.njit(**JIT_PAIRS)
-def _fluid_body(k, fcol, f_order, fmass, bcol, bwet, p_wet, bmass,
-                origin, inv_cell, dims, f_start, b_start,
-                h, a_d, eta2, alpha, c0, nu, delta, rho0, b_tait, gx, gy, gz,
-                acc, drho, visc, wall_rate, bsum, boff):
+@plain(options="pairs")
+def fluid_body(k, fcol, f_order, fmass, bcol, bwet, p_wet, bmass,
+               origin, inv_cell, dims, f_start, b_start,
+               h, a_d, eta2, alpha, c0, nu, delta, rho0, b_tait, gx, gy, gz,
+               acc, drho, visc, wall_rate, bsum, boff):
+    """Fluid entry k (cell order) of the fluid pass: momentum, continuity and diffusion over its
+    fluid and boundary neighbours, written to particle ``f_order[k]``; with ``wall_rate`` each
+    fluid–boundary pair's continuity term is also added to ``bsum[j − boff]`` (the DBC walls'
+    rate, :mod:`sphidem.sph.chunks`)."""
     # The inner loops read unit-stride columns, have no branch but selects and reduce the
     # viscous rate through float_bits: LLVM vectorises them (see sphidem.sph.columns).
     fx = fcol[0]
@@ -157,9 +127,9 @@ def _fluid_body(k, fcol, f_order, fmass, bcol, bwet, p_wet, bmass,
                     ay += lam * dvy
                     az += lam * dvz
                 vol = fmass * inv_j
-                cont += vol * dot * fr
+                cont += continuity_pair(vol, dot, fr)
                 rh = hydrostatic_density_series(k_hyd * dz, rho0)
-                diff += ((rhoj - rhoi) - rh) * (-fr * r2) * inv_e * vol
+                diff += diffusion_pair(rhoi, rhoj, rh, fr, r2, inv_e, vol)
             # boundary neighbours
             lo, hi = cell_range(b_start, base, x0, x1)
             for j in range(lo, hi):
@@ -189,7 +159,7 @@ def _fluid_body(k, fcol, f_order, fmass, bcol, bwet, p_wet, bmass,
                     ax += lam * dvx
                     ay += lam * dvy
                     az += lam * dvz
-                cont += bmass * inv_j * dot * fr
+                cont += continuity_pair(bmass * inv_j, dot, fr)
                 if wall_rate:
                     bsum[j - boff] += vol_i * dot * fr
     i = f_order[k]
@@ -198,6 +168,9 @@ def _fluid_body(k, fcol, f_order, fmass, bcol, bwet, p_wet, bmass,
     acc[i, 2] = az + gz
     drho[i] = rhoi * cont + 2.0 * delta * h * c0 * diff
     visc[i] = bits_float(vbits)
+
+
+_fluid_body = cpu(fluid_body)
 
 
 @numba.njit(**JIT_PAIRS)
@@ -239,11 +212,13 @@ def fluid_pass_parallel(layout, bsum, fcol, f_order, fmass, bcol, bwet, p_wet, b
                      acc, drho, visc)
 
 
-@numba.njit(**JIT_PAIRS)
-def _pressure_body(i, rho, rho0, b, p_min, out):
-    t = rho[i] / rho0
-    t2 = t * t
-    out[i] = max(b * (t2 * t2 * t2 * t - 1.0), p_min)
+@plain(options="pairs")
+def pressure_body(i, rho, rho0, b, p_min, out):
+    """Tait pressure of particle i with the floor p_min."""
+    out[i] = floored_pressure(rho[i], rho0, b, p_min)
+
+
+_pressure_body = cpu(pressure_body)
 
 
 @numba.njit(**JIT_PAIRS_PARALLEL)

@@ -14,17 +14,18 @@ cell c are ``order[cell_start[c]:cell_start[c + 1]]``, in increasing index (stab
 
 from dataclasses import dataclass
 
-import math
-
 import numba
 import numpy as np
 
+from ..backends.cpu.compiler import cpu
 from ..precision import INDEX, JIT, REAL
+from . import cell_walk
+from .cell_walk import REACH
 
-REACH = 2
-"""Cells searched on each side of a particle's cell: cells of 2h/REACH = h. A module constant,
-so that numba compiles the loops with a known trip count (a run-time reach made the passes
-about twice slower)."""
+cell_coords = cpu(cell_walk.cell_coords)
+row_window = cpu(cell_walk.row_window)
+cell_range = cpu(cell_walk.cell_range)
+block_empty = cpu(cell_walk.block_empty)
 
 
 @dataclass
@@ -65,19 +66,6 @@ class CellGrid:
 
 
 @numba.njit(**JIT)
-def cell_coords(px, py, pz, origin, inv_cell, dims):
-    """Cell (cx, cy, cz) of point (px, py, pz), clamped into the grid."""
-    cx = int((px - origin[0]) * inv_cell)
-    cy = int((py - origin[1]) * inv_cell)
-    cz = int((pz - origin[2]) * inv_cell)
-    # int() truncates toward zero: any coordinate below the origin lands on 0 after clamping.
-    cx = min(max(cx, 0), dims[0] - 1)
-    cy = min(max(cy, 0), dims[1] - 1)
-    cz = min(max(cz, 0), dims[2] - 1)
-    return cx, cy, cz
-
-
-@numba.njit(**JIT)
 def _cell_of(x, origin, inv_cell, dims, cell):
     for i in range(x.shape[0]):
         cx, cy, cz = cell_coords(x[i, 0], x[i, 1], x[i, 2], origin, inv_cell, dims)
@@ -107,57 +95,6 @@ def build_cell_list(x, grid):
     order = np.empty(n, dtype=INDEX)
     _counting_sort(cell, grid.ncells, cell_start, order)
     return cell_start, order
-
-
-@numba.njit(**JIT)
-def row_window(px, py, pz, cx, yy, zz, origin, inv_cell, dims, r2max):
-    """The x-cells [x0, x1] of cell row (yy, zz) that can hold points within √r2max of p.
-
-    A point of the row lies at least d_y (d_z) from p across y (z), d the distance from p to
-    the row's slab (0 inside; a border row reaches to infinity, since particles outside the
-    grid are clamped into it), so |x − p_x| < w = √(r2max − d_y² − d_z²): only the cells
-    holding (p_x − w, p_x + w) need a visit. ``cx`` is p's cell; x1 < x0 when none does.
-    Trims the 5 × 5 rows of the 5³ block to the kernel sphere: about half the candidates.
-    """
-    cell = 1.0 / inv_cell
-    dz = 0.0
-    if zz > 0 and pz < origin[2] + zz * cell:
-        dz = origin[2] + zz * cell - pz
-    elif zz < dims[2] - 1 and pz > origin[2] + (zz + 1) * cell:
-        dz = pz - origin[2] - (zz + 1) * cell
-    dy = 0.0
-    if yy > 0 and py < origin[1] + yy * cell:
-        dy = origin[1] + yy * cell - py
-    elif yy < dims[1] - 1 and py > origin[1] + (yy + 1) * cell:
-        dy = py - origin[1] - (yy + 1) * cell
-    rest = r2max - dy * dy - dz * dz
-    if rest <= 0.0:
-        return 1, 0
-    w = math.sqrt(rest)
-    x0 = min(max(int((px - w - origin[0]) * inv_cell), cx - REACH, 0), dims[0] - 1)
-    x1 = max(min(int((px + w - origin[0]) * inv_cell), cx + REACH, dims[0] - 1), 0)
-    return x0, x1
-
-
-@numba.njit(**JIT)
-def cell_range(cell_start, base, x0, x1):
-    """The entries [lo, hi) of the sorted order held by cells x0..x1 of the row whose first
-    cell is ``base``, as unsigned integers: numba then emits no negative-index wraparound on
-    the loads, which would keep the pair loops from vectorising."""
-    return numba.uint64(cell_start[base + x0]), numba.uint64(cell_start[base + x1 + 1])
-
-
-@numba.njit(**JIT)
-def block_empty(cx, cy, cz, dims, cell_start):
-    """True if no point lies in the (2 REACH + 1)³ block of cells around (cx, cy, cz).
-
-    One test: the cells of the block are a subset of the index span from its first to its last
-    cell, so an empty span means an empty block (a wall particle far from the water).
-    """
-    first = max(cx - REACH, 0) + dims[0] * (max(cy - REACH, 0) + dims[1] * max(cz - REACH, 0))
-    last = (min(cx + REACH, dims[0] - 1)
-            + dims[0] * (min(cy + REACH, dims[1] - 1) + dims[1] * min(cz + REACH, dims[2] - 1)))
-    return cell_start[last + 1] == cell_start[first]
 
 
 @numba.njit(**JIT)

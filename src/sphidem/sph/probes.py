@@ -17,7 +17,7 @@ from numba import prange
 
 from ..precision import JIT, JIT_PARALLEL, REAL
 from .neighbours import REACH
-from .kernel import wendland_w
+from ..backends.cpu.laws import wendland_w
 from .neighbours import build_cell_list
 
 

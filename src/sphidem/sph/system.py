@@ -16,13 +16,13 @@ import numba
 import numpy as np
 
 from ..errors import InputError
-from ..precision import INDEX, JIT, REAL
+from ..precision import INDEX, JIT_STRICT, REAL
 from ..threads import threads_for
 from . import boundary as bnd
 from . import interaction as inter
-from .eos import hydrostatic_density, sound_speed, tait_b
+from ..backends.cpu.laws import hydrostatic_density, wendland_alpha_d
+from ..physics.eos import sound_speed, tait_b
 from .integrator import symplectic_step
-from .kernel import wendland_alpha_d
 from .neighbours import CellGrid, build_cell_list
 from .columns import pack_columns
 from . import impermeability as imp
@@ -54,7 +54,7 @@ class FluidParameters:
     threads or on one (the same results); mdbc_det_limit: |det| below which mDBC falls back to Shepard; mdbc_dry: the dry
     test of mDBC wall particles, "pressure" | "hydrostatic" | "none" (see
     :mod:`sphidem.sph.boundary`); p_min: floor of the Tait pressure (Pa), −∞ = none
-    (see :mod:`sphidem.sph.eos`); dt_min: abort when
+    (see :mod:`sphidem.physics.eos`); dt_min: abort when
     dt falls below this (s), None = 1e-4 × the first time step; wall_loads: also compute the
     fluid acceleration a_b of the fixed wall particles (the load on the tank; off, it is 0 and
     the boundary pass skips that work); impermeable: put fluid particles found behind the tank's
@@ -320,11 +320,7 @@ class FluidSystem:
         acc = np.empty((n, 3), REAL)
         drho = np.empty(n, REAL)
         visc = np.empty(n, REAL)
-        # fluid pressure above which a dry mDBC wall particle acts on the fluid particle anyway:
-        # the hydrostatic pressure one kernel support (2h) deep (see sphidem.sph.boundary);
-        # +∞ keeps the ghost test alone, −∞ makes every wall particle act (no dry test)
-        p_wet = {"pressure": p.rho0 * self.g * 2.0 * self.h, "hydrostatic": math.inf,
-                 "none": -math.inf}[p.mdbc_dry]
+        p_wet = self._p_wet()
         dbc = p.boundary == "dbc"
         layout, bsum = self._chunks.layout(frow, g, b_start, dbc and m > 0)
         self._fluid_pass(layout, bsum, frow, f_order, self.fluid_mass, brow,
@@ -340,6 +336,29 @@ class FluidSystem:
                         self.fluid_mass, g.origin, g.inv_cell, g.dims, f_start, self.h, self.a_d,
                         self.eta2, p.alpha, self.c0, p.nu, self.bound_acc)
         return acc, drho, bdrho, visc
+
+    def _p_wet(self):
+        """The fluid pressure above which a dry mDBC wall particle acts on the fluid particle
+        anyway: the hydrostatic pressure one kernel support (2h) deep (see
+        :mod:`sphidem.sph.boundary`); +∞ keeps the ghost test alone, −∞ makes every wall
+        particle act (no dry test)."""
+        p = self.params
+        return {"pressure": p.rho0 * self.g * 2.0 * self.h, "hydrostatic": math.inf,
+                "none": -math.inf}[p.mdbc_dry]
+
+    def outliers(self, size, open_top, tol, rho_lo, rho_hi):
+        """The fluid particles to exclude (:func:`sphidem.run.guards.outlier_body`): masks (out,
+        dense) of those that left the domain or are more than ``tol`` behind the tank
+        [0, ``size``]'s walls, and of those whose density left [rho_lo, rho_hi]; (None, None) if
+        there are none."""
+        from ..run.guards import fluid_outliers
+
+        n = self.n_fluid
+        out, dense = np.empty(n, np.bool_), np.empty(n, np.bool_)
+        if not fluid_outliers(self.fluid_x, self.fluid_rho, np.asarray(self.domain_lo, REAL),
+                              np.asarray(self.domain_hi, REAL), size, open_top, tol, rho_lo, rho_hi, out, dense):
+            return None, None
+        return out, dense
 
     def check_time_step(self, dt):
         if self._dt_first is None:
@@ -426,7 +445,7 @@ class FluidSystem:
                                      self.bound.body, centres)
 
 
-@numba.njit(**JIT)
+@numba.njit(**JIT_STRICT)
 def _all_finite(x, v, rho, brho):
     """True if every fluid position, velocity and density and every boundary density is finite
     (one pass, no temporary arrays: the check runs after every step)."""

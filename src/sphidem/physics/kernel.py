@@ -3,24 +3,20 @@
 W(r, h) = a_D (1 − q/2)^4 (2q + 1), q = r/h ∈ [0, 2], a_D = 21 / (16 π h³) in 3D.
 The gradient is written ∇_a W_ab = F(r) r_ab with F = −5 a_D (1 − q/2)^3 / h²
 (r_ab = r_a − r_b), so a pair loop needs one scalar per pair.
-
-Plain math on scalars only, so that a CUDA path can compile the same source.
 """
 
 import math
 
-import numba
-
-from ..precision import JIT_PAIRS
+from ..backends.compile import plain
 
 
-@numba.njit(**JIT_PAIRS)
+@plain(options="pairs")
 def wendland_alpha_d(h):
     """Normalisation a_D = 21/(16 π h³) of the 3D Wendland C2 kernel (1/m³); h in m."""
     return 21.0 / (16.0 * math.pi * h * h * h)
 
 
-@numba.njit(**JIT_PAIRS)
+@plain(options="pairs")
 def wendland_w(r, h, a_d):
     """Kernel value W(r) = a_D (1 − q/2)^4 (2q + 1) for q = r/h < 2, else 0 (1/m³)."""
     q = r / h
@@ -31,7 +27,7 @@ def wendland_w(r, h, a_d):
     return a_d * t2 * t2 * (2.0 * q + 1.0)
 
 
-@numba.njit(**JIT_PAIRS)
+@plain(options="pairs")
 def wendland_f(r, h, a_d):
     """Gradient factor F(r) = −5 a_D (1 − q/2)^3 / h², so that ∇_a W_ab = F r_ab (1/m⁵)."""
     q = r / h
@@ -41,7 +37,7 @@ def wendland_f(r, h, a_d):
     return -5.0 * a_d * t * t * t / (h * h)
 
 
-@numba.njit(**JIT_PAIRS)
+@plain(options="pairs")
 def wendland_f_near(r2, inv_h, f_coef):
     """F(r) of :func:`wendland_f` for a pair known to be within 2h, from r² and the constants
     1/h and f_coef = −5 a_D/h² (no branch and no division: the form the vectorised pair loops
@@ -50,7 +46,7 @@ def wendland_f_near(r2, inv_h, f_coef):
     return f_coef * t * t * t
 
 
-@numba.njit(**JIT_PAIRS)
+@plain(options="pairs")
 def wendland_wf_near(r, inv_h, a_d, f_coef):
     """W(r) and F(r) of :func:`wendland_w` and :func:`wendland_f` together, for a pair known to
     be within 2h, from 1/h, a_D and f_coef = −5 a_D/h² (no branch, no division)."""

@@ -14,9 +14,7 @@ bulk, which bodies of water open to air rarely sustain.
 
 import math
 
-import numba
-
-from ..precision import JIT
+from ..backends.compile import plain
 
 GAMMA = 7.0
 """Polytropic exponent of the Tait equation (water)."""
@@ -32,7 +30,7 @@ def tait_b(c0, rho0):
     return c0 * c0 * rho0 / GAMMA
 
 
-@numba.njit(**JIT)
+@plain
 def tait_pressure(rho, rho0, b):
     """Pressure P = B[(ρ/ρ0)^7 − 1] (Pa) of density ρ (kg/m³)."""
     t = rho / rho0
@@ -40,13 +38,21 @@ def tait_pressure(rho, rho0, b):
     return b * (t2 * t2 * t2 * t - 1.0)
 
 
-@numba.njit(**JIT)
+@plain(options="pairs")
+def floored_pressure(rho, rho0, b, p_min):
+    """P = max(B[(ρ/ρ0)^7 − 1], p_min) (Pa): the Tait pressure with the floor p_min (−∞: none)."""
+    t = rho / rho0
+    t2 = t * t
+    return max(b * (t2 * t2 * t2 * t - 1.0), p_min)
+
+
+@plain
 def tait_density(p, rho0, b):
     """Inverse of the Tait equation: ρ = ρ0 (1 + P/B)^{1/7} (kg/m³)."""
     return rho0 * (1.0 + p / b) ** (1.0 / GAMMA)
 
 
-@numba.njit(**JIT)
+@plain
 def hydrostatic_density(depth, rho0, b, g):
     """Initial density ρ = ρ0 (1 + ρ0 g (H − z)/B)^{1/7} at depth H − z (m) below the surface."""
     return rho0 * (1.0 + rho0 * g * depth / b) ** (1.0 / GAMMA)

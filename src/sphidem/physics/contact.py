@@ -16,16 +16,12 @@ overlap returns to zero and a linear contact gives e = exp(−πζ/√(1 − ζ�
 :func:`damping_ratio`). The Coulomb cap then bounds the spring by μ k_n δ per node.
 """
 
-from __future__ import annotations
-
 import math
 
-import numba
-
-from ..precision import JIT
+from ..backends.compile import plain
 
 
-@numba.njit(**JIT)
+@plain
 def damping_ratio(restitution):
     """ζ from the restitution coefficient e of a linear spring–dashpot: ζ = −ln e/√(π² + ln² e)."""
     if restitution >= 1.0:
@@ -36,7 +32,7 @@ def damping_ratio(restitution):
     return -le / math.sqrt(math.pi * math.pi + le * le)
 
 
-@numba.njit(**JIT)
+@plain
 def contact_dashpot(zeta, m_eff, k_contact):
     """Dashpot of a whole contact, C = 2ζ√(m* K_c), K_c = Σ k_node over its nodes in contact.
 
@@ -51,7 +47,7 @@ def contact_dashpot(zeta, m_eff, k_contact):
     return 2.0 * zeta * math.sqrt(m_eff * k_contact)
 
 
-@numba.njit(**JIT)
+@plain
 def node_force(delta, nx, ny, nz, vx, vy, vz, tx, ty, tz, k_n, gamma, k_t, mu, dt):
     """Force on the node's grain and the updated tangential spring.
 

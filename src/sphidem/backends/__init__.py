@@ -1,0 +1,70 @@
+"""Backends: where the arrays live and which compiled loops run over them.
+
+The physical laws (:mod:`sphidem.physics`) and the per-particle bodies of the passes are plain
+functions, compiled per backend by a :class:`~sphidem.backends.compile.Compiler`:
+
+- ``"cpu"`` (:mod:`.cpu`): numba ``njit``/``prange`` loops, float64, NumPy arrays;
+- ``"cuda"`` (:mod:`.cuda`): numba-cuda kernels, device-resident arrays (``pip install
+  sphidem[cuda]``, an NVIDIA GPU and driver; ``NUMBA_ENABLE_CUDASIM=1`` runs the same kernels
+  in numba's simulator, slowly, for the tests).
+
+``run.backend`` in a case file and ``sphidem run --backend`` choose one.
+"""
+
+from ..errors import InputError
+
+BACKENDS = ("cpu", "cuda")
+
+
+class BackendUnavailable(InputError):
+    """The chosen backend cannot run here; the message names what is missing (one line; the CLI
+    exits with status 2)."""
+
+
+def cuda_missing() -> str | None:
+    """None if the CUDA backend can run here, else what is missing (one line)."""
+    try:
+        from numba import cuda
+    except ImportError as exc:  # numba-cuda not installed
+        return f"numba-cuda is not installed ({exc}); install it with `pip install sphidem[cuda]`"
+    try:
+        if cuda.is_available():
+            return None
+    except Exception as exc:  # a broken driver or toolkit
+        return f"numba-cuda found no usable GPU ({type(exc).__name__}: {exc})"
+    return ("numba-cuda found no CUDA GPU and driver (set NUMBA_ENABLE_CUDASIM=1 to run its "
+            "simulator, slowly)")
+
+
+def require(name: str, source: str = "run") -> str:
+    """Check that backend ``name`` exists and can run here; returns it, raises
+    :class:`~sphidem.errors.InputError` (unknown name) or :class:`BackendUnavailable`."""
+    if name not in BACKENDS:
+        raise InputError(source, f"must be one of {BACKENDS}, got {name!r}", field="backend")
+    if name == "cuda":
+        missing = cuda_missing()
+        if missing:
+            raise BackendUnavailable(source, f"'cuda' cannot run here: {missing}", field="backend")
+    return name
+
+
+def fluid_system_class(name: str):
+    """The FluidSystem class of backend ``name`` (imports the CUDA backend only when asked)."""
+    if name == "cuda":
+        from .cuda.fluid import CudaFluidSystem
+
+        return CudaFluidSystem
+    from ..sph.system import FluidSystem
+
+    return FluidSystem
+
+
+def coupled_system_class(name: str):
+    """The CoupledSystem class of backend ``name``."""
+    if name == "cuda":
+        from .cuda.coupling import CudaCoupledSystem
+
+        return CudaCoupledSystem
+    from ..coupling import CoupledSystem
+
+    return CoupledSystem

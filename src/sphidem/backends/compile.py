@@ -1,0 +1,89 @@
+"""One source, several compilers: plain functions compiled per backend.
+
+A *plain* function (marked with :func:`plain`) is ordinary Python on scalars and arrays: the
+physical laws of :mod:`sphidem.physics` and the per-particle bodies of the passes. No backend's
+decorator is on it. A :class:`Compiler` turns it into one backend's function (numba ``njit``
+for the CPU, ``cuda.jit(device=True)`` for CUDA): it compiles a copy whose globals bind every
+plain function the source names to that function's compiled twin for the same backend (compiled
+first, recursively), and the names in ``swaps`` to backend-specific replacements (a CPU
+vectorisation intrinsic that a GPU does not need, say). So a law calls another law by its plain
+name, and each backend gets a call graph of its own compiled functions (the fbpic pattern,
+``../shared/STYLE.md``).
+
+A plain function's globals are read when it is compiled: what it calls must be defined (or
+imported) above it in its module.
+"""
+
+from __future__ import annotations
+
+import types
+
+PLAIN_TAG = "_sphidem_plain"
+"""Attribute that marks a plain function; its value names the CPU option set ("pairs" or
+"scalar", :mod:`sphidem.precision`)."""
+
+
+def plain(fn=None, *, options="scalar"):
+    """Mark ``fn`` as a plain function, to be compiled per backend (returns ``fn`` unchanged).
+
+    ``options``: the CPU option set, "pairs" (the SPH pair loops and what they inline: NumPy's
+    error model, :data:`sphidem.precision.JIT_PAIRS`) or "scalar" (:data:`~sphidem.precision.JIT`).
+    """
+    def mark(f):
+        setattr(f, PLAIN_TAG, options)
+        return f
+
+    return mark(fn) if fn is not None else mark
+
+
+def is_plain(obj) -> bool:
+    """Whether ``obj`` is a function marked by :func:`plain`."""
+    return isinstance(obj, types.FunctionType) and hasattr(obj, PLAIN_TAG)
+
+
+class Compiler:
+    """Compiles plain functions for one backend.
+
+    ``jit(fn, options)`` compiles one Python function (``options`` from its :func:`plain`
+    mark); ``swaps`` maps global names to plain functions (or compiled objects) used instead
+    of what the source's module binds to them. Each plain function is compiled once per
+    compiler (``compiler(fn)`` returns the same object every time).
+    """
+
+    def __init__(self, name, jit, swaps=None):
+        self.name = name
+        self.jit = jit
+        self.swaps = dict(swaps or {})
+        self._done = {}
+
+    def __call__(self, fn):
+        key = id(fn)
+        if key in self._done:
+            return self._done[key][1]
+        if not is_plain(fn):
+            raise TypeError(f"{fn!r} is not marked as a plain function")
+        ns = dict(fn.__globals__)
+        twin = types.FunctionType(fn.__code__, ns, fn.__name__, fn.__defaults__, fn.__closure__)
+        twin.__qualname__ = fn.__qualname__
+        twin.__module__ = fn.__module__
+        twin.__doc__ = fn.__doc__
+        # the backends' decorators compile on the first call, so the twin's globals can be
+        # bound after it is registered (plain functions that name each other terminate)
+        compiled = self.jit(twin, getattr(fn, PLAIN_TAG))
+        self._done[key] = (fn, compiled)  # fn kept alive: the key is its id
+        for name in _global_names(fn.__code__):
+            if name in self.swaps:
+                sw = self.swaps[name]
+                ns[name] = self(sw) if is_plain(sw) else sw
+            elif is_plain(ns.get(name)):
+                ns[name] = self(ns[name])
+        return compiled
+
+
+def _global_names(code):
+    """The global names a code object (and the code nested in it) may read."""
+    names = set(code.co_names)
+    for const in code.co_consts:
+        if isinstance(const, types.CodeType):
+            names |= _global_names(const)
+    return names

@@ -1,0 +1,1 @@
+"""The CPU backend: numba ``njit``/``prange`` loops around the plain laws (:mod:`.compiler`)."""

@@ -1,0 +1,369 @@
+"""The CUDA backend against the CPU backend.
+
+The kernels run in numba's CUDA simulator (tests/conftest.py sets NUMBA_ENABLE_CUDASIM=1; no GPU
+in CI): the same plain laws and per-particle bodies, compiled by the CUDA compiler's call graph,
+must give the CPU's numbers. The simulator executes them as Python, so the tiny cases here take
+seconds; whether numba-cuda can compile them for a real GPU is checked by compiling every kernel to
+PTX (``test_every_kernel_compiles_to_ptx_for_hopper``).
+"""
+
+import importlib.util
+import math
+import os
+import subprocess
+import sys
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+cuda = pytest.importorskip("numba.cuda", reason="numba-cuda is not installed")
+
+from sphidem.backends import BackendUnavailable, require  # noqa: E402
+from sphidem.backends.cpu import laws as cpu_laws  # noqa: E402
+from sphidem.errors import InputError  # noqa: E402
+from sphidem.physics import contact, eos, impermeability, kernel, levelset, mdbc, sph_pairs  # noqa: E402
+from sphidem.sph import cases  # noqa: E402
+from sphidem.sph.neighbours import CellGrid, build_cell_list  # noqa: E402
+from sphidem.sph.system import FluidSystem  # noqa: E402
+
+SIMULATED = bool(cuda.config.ENABLE_CUDASIM) if hasattr(cuda, "config") else True
+pytestmark = pytest.mark.skipif(not cuda.is_available(), reason="no CUDA device and no simulator")
+
+
+def test_laws_compiled_for_cuda_give_the_cpu_numbers():
+    from sphidem.backends.cuda.compiler import gpu
+
+    rng = np.random.default_rng(1)
+    n = 16
+    args = rng.uniform(0.1, 1.0, (n, 20))
+    laws = [
+        (kernel.wendland_wf_near, 4), (sph_pairs.momentum_pair, 15), (sph_pairs.diffusion_pair, 7),
+        (sph_pairs.hydrostatic_density_series, 2), (eos.floored_pressure, 4), (mdbc.solve4, 20),
+        (impermeability.two_surface_contact, 3), (contact.node_force, 15),
+    ]
+    dev = [gpu(f) for f, _ in laws]
+
+    @cuda.jit
+    def evaluate(a, out):
+        i = cuda.grid(1)
+        if i < a.shape[0]:
+            w, fk = dev[0](a[i, 0], a[i, 1], a[i, 2], -a[i, 3])
+            out[i, 0], out[i, 1] = w, fk
+            s, lam = dev[1](a[i, 0], a[i, 1], a[i, 2], a[i, 3], a[i, 4], a[i, 5] - 0.5, a[i, 6], a[i, 7],
+                            a[i, 8], a[i, 9], a[i, 10], a[i, 11], a[i, 12], a[i, 13], a[i, 14])
+            out[i, 2], out[i, 3] = s, lam
+            out[i, 4] = dev[2](a[i, 0], a[i, 1], a[i, 2], a[i, 3], a[i, 4], a[i, 5], a[i, 6])
+            out[i, 5] = dev[3](a[i, 0] - 0.5, 1000.0)
+            out[i, 6] = dev[4](1000.0 * a[i, 0] + 500.0, 1000.0, 1e5, -1e3)
+            det, x0, x1, x2, x3 = dev[5](a[i, 0] + 2.0, a[i, 1], a[i, 2], a[i, 3], a[i, 4], a[i, 5] + 2.0,
+                                         a[i, 6], a[i, 7], a[i, 8], a[i, 9], a[i, 10] + 2.0, a[i, 11], a[i, 12],
+                                         a[i, 13], a[i, 14], a[i, 15] + 2.0, a[i, 16], a[i, 17], a[i, 18],
+                                         a[i, 19])
+            out[i, 7], out[i, 8], out[i, 9] = det, x0, x3
+            ca, cb = dev[6](a[i, 0] - 0.7, a[i, 1] - 0.8, -a[i, 2])
+            out[i, 10], out[i, 11] = ca, cb
+            r = dev[7](a[i, 0] * 1e-3, 0.0, 0.0, 1.0, a[i, 1], a[i, 2], -a[i, 3], a[i, 4], 0.0, 0.0, 1e4, 5.0,
+                       9e3, 0.4, 1e-4)
+            out[i, 12], out[i, 13], out[i, 14] = r[0], r[2], r[3]
+
+    out = np.zeros((n, 15))
+    evaluate[1, 32](args, out)
+    cpu = [getattr(cpu_laws, f.__name__) for f, _ in laws]
+    ref = np.zeros_like(out)
+    for i, a in enumerate(args):
+        ref[i, 0:2] = cpu[0](a[0], a[1], a[2], -a[3])
+        ref[i, 2:4] = cpu[1](a[0], a[1], a[2], a[3], a[4], a[5] - 0.5, *a[6:15])
+        ref[i, 4] = cpu[2](*a[:7])
+        ref[i, 5] = cpu[3](a[0] - 0.5, 1000.0)
+        ref[i, 6] = cpu[4](1000.0 * a[0] + 500.0, 1000.0, 1e5, -1e3)
+        m = a[:16].copy()
+        m[[0, 5, 10, 15]] += 2.0
+        det, x0, x1, x2, x3 = cpu[5](*m, *a[16:20])
+        ref[i, 7:10] = det, x0, x3
+        ref[i, 10:12] = cpu[6](a[0] - 0.7, a[1] - 0.8, -a[2])
+        r = cpu[7](a[0] * 1e-3, 0.0, 0.0, 1.0, a[1], a[2], -a[3], a[4], 0.0, 0.0, 1e4, 5.0, 9e3, 0.4, 1e-4)
+        ref[i, 12:15] = r[0], r[2], r[3]
+    # the same expressions; only contraction into fused multiply-adds may round differently
+    np.testing.assert_allclose(out, ref, rtol=1e-13, atol=1e-300)
+    assert np.all(np.isfinite(ref)) and np.any(ref[:, 10] > 0)
+
+
+def test_phi_grad_compiled_for_cuda_gives_the_cpu_numbers():
+    from sphidem.backends.cuda.compiler import gpu
+
+    phi_dev = gpu(levelset.phi_grad_flat)
+    g = np.linspace(-1.0, 1.0, 9)
+    grid = np.sqrt(g[:, None, None] ** 2 + g[None, :, None] ** 2 + g[None, None, :] ** 2) - 0.6
+    flat = np.ascontiguousarray(-grid.ravel())
+    pts = np.random.default_rng(2).uniform(-1.3, 1.3, (40, 3))
+
+    @cuda.jit
+    def evaluate(flat, pts, out):
+        i = cuda.grid(1)
+        if i < pts.shape[0]:
+            v, gx, gy, gz = phi_dev(flat, 0, 9, 9, 9, -1.0, -1.0, -1.0, 4.0, pts[i, 0], pts[i, 1], pts[i, 2])
+            out[i, 0], out[i, 1], out[i, 2], out[i, 3] = v, gx, gy, gz
+
+    out = np.zeros((40, 4))
+    evaluate[1, 64](flat, pts, out)
+    ref = np.array([cpu_laws.phi_grad_flat(flat, 0, 9, 9, 9, -1.0, -1.0, -1.0, 4.0, *p) for p in pts])
+    np.testing.assert_allclose(out, ref, rtol=1e-13, atol=1e-15)
+
+
+def test_the_device_cell_list_is_the_cpu_counting_sort():
+    from sphidem.backends.cuda.cells import build_cell_list as device_cells
+
+    rng = np.random.default_rng(3)
+    grid = CellGrid.covering(np.zeros(3), np.array([0.3, 0.2, 0.25]), 0.1)
+    x = rng.uniform(-0.05, 0.32, (300, 3))  # some outside the grid: clamped into its border cells
+    x[:20] = x[20]  # particles sharing a position keep their index order
+    start, order = build_cell_list(x, grid)
+    d_start, d_order = device_cells(cuda.to_device(x), grid, cuda.to_device(grid.origin),
+                                    cuda.to_device(grid.dims4))
+    np.testing.assert_array_equal(d_start.copy_to_host(), start)
+    np.testing.assert_array_equal(d_order.copy_to_host(), order)
+
+
+def _tiny_tank(cls, boundary):
+    """12 fluid particles in a 3 × 2 × 4 cm tank with two wall layers (h = dp: the fewest
+    boundary particles, so that the simulator takes seconds), moving, one behind the floor."""
+    p = replace(cases._params(0.01, {}), boundary=boundary, hdp=1.0)
+    size = np.array([0.03, 0.02, 0.04])
+    fluid = cases.fill_block((0, 0, 0), (0.02, 0.02, 0.03), 0.01)
+    walls = cases.tank_walls(size, 0.01, cases.wall_layers(0.01, 0.01))
+    v = np.random.default_rng(4).normal(0.0, 0.3, fluid.shape)
+    fluid[0, 2] = -0.0004  # behind the floor: the tank's planes put it back
+    v[0, 2] = -0.5
+    return cls(params=p, fluid_x=fluid, fluid_v=v, bound=walls, domain_lo=np.full(3, -0.03),
+               domain_hi=size + 0.03, tank_size=size)
+
+
+@pytest.mark.parametrize("boundary", ["dbc", "mdbc"])
+def test_steps_on_the_device_equal_the_cpu(boundary):
+    from sphidem.backends.cuda.fluid import CudaFluidSystem
+
+    a = _tiny_tank(FluidSystem, boundary)
+    b = _tiny_tank(CudaFluidSystem, boundary)
+    for _ in range(2):
+        da, db = a.step(), b.step()
+        assert db == pytest.approx(da, rel=1e-13)
+    fa, fb = np.argsort(a.fluid_id), np.argsort(b.fluid_id)
+    ba, bb = np.argsort(a.bound_id), np.argsort(b.bound_id)
+    np.testing.assert_array_equal(a.fluid_id[fa], b.fluid_id[fb])
+    np.testing.assert_allclose(b.fluid_x[fb], a.fluid_x[fa], rtol=0, atol=1e-16)
+    vmax = np.abs(a.fluid_v).max()
+    np.testing.assert_allclose(b.fluid_v[fb], a.fluid_v[fa], rtol=0, atol=1e-12 * vmax)
+    np.testing.assert_allclose(b.fluid_rho[fb], a.fluid_rho[fa], rtol=1e-13)
+    np.testing.assert_allclose(b.bound_rho[bb], a.bound_rho[ba], rtol=1e-13)
+    assert a.penetration["wall_corrections"] >= 1  # the particle behind the floor was put back
+    for k, v in a.penetration.items():
+        assert b.penetration[k] == pytest.approx(v, rel=1e-12, abs=1e-18), k
+    assert b.t == pytest.approx(a.t, rel=1e-13)
+
+
+def test_the_device_guard_names_a_non_finite_particle():
+    from sphidem.backends.cuda.fluid import CudaFluidSystem
+    from sphidem.sph.system import FluidInstabilityError
+
+    b = _tiny_tank(CudaFluidSystem, "dbc")
+    v = b.fluid_v.copy()
+    v[5, 1] = math.nan
+    b.fluid_v = v  # a host assignment goes to the device
+    with pytest.raises(FluidInstabilityError, match=r"ids \[5\]"):
+        b.check_finite()
+
+
+def test_backend_choices_fail_with_one_line_naming_the_field(monkeypatch):
+    import sphidem.backends as backends
+
+    with pytest.raises(InputError, match=r"run: backend: must be one of \('cpu', 'cuda'\), got 'gpu'"):
+        require("gpu")
+    monkeypatch.setattr(backends, "cuda_missing", lambda: "numba-cuda found no CUDA GPU and driver")
+    with pytest.raises(BackendUnavailable) as exc:
+        require("cuda")
+    assert str(exc.value) == "run: backend: 'cuda' cannot run here: numba-cuda found no CUDA GPU and driver"
+    assert "\n" not in str(exc.value)
+
+
+def test_what_cuda_cannot_do_yet_stops_at_set_up_with_the_field(tmp_path):
+    from sphidem.run import simulation
+
+    case_file = tmp_path / "grain.toml"
+    case_file.write_text(GRAIN_CASE)
+    c, source, scene, run_dir = simulation.prepare(str(case_file), ['run.backend="cuda"',
+                                                                    'sph.ghost_in_solid="particle"'],
+                                                   out=str(tmp_path / "run"))
+    with pytest.raises(InputError, match=r"run: backend: 'cuda' has no sph.ghost_in_solid = \"particle\""):
+        simulation.Run(c, source, scene, run_dir)
+
+
+@pytest.mark.skipif(importlib.util.find_spec("nvidia.cuda_nvrtc") is None
+                    or importlib.util.find_spec("nvidia.cuda_nvcc") is None,
+                    reason="NVVM/NVRTC wheels (nvidia-cuda-nvcc-cu12, nvidia-cuda-nvrtc-cu12) not installed")
+def test_every_kernel_compiles_to_ptx_for_hopper():
+    env = dict(os.environ, NUMBA_ENABLE_CUDASIM="0")
+    r = subprocess.run([sys.executable, "-m", "sphidem.backends.cuda.ptx_check", "--cc", "9.0"], env=env,
+                       capture_output=True, text=True, timeout=900)
+    assert r.returncode == 0, r.stderr[-3000:]
+    lines = [ln for ln in r.stdout.splitlines() if "characters of PTX" in ln]
+    assert len(lines) >= 19 and any(ln.startswith("kernels.fluid_pass") for ln in lines)
+
+
+def test_asking_for_cuda_without_a_gpu_is_one_line_and_exit_2(tmp_path):
+    env = dict(os.environ, NUMBA_ENABLE_CUDASIM="0")
+    probe = subprocess.run([sys.executable, "-c", "from numba import cuda; print(cuda.is_available())"],
+                           env=env, capture_output=True, text=True)
+    if probe.stdout.strip() == "True":
+        pytest.skip("a real GPU is here")
+    r = subprocess.run([sys.executable, "-m", "sphidem", "run", "dam-break", "--backend", "cuda", "--out",
+                        str(tmp_path / "run")], env=env, capture_output=True, text=True, timeout=600)
+    assert r.returncode == 2, r.stderr
+    err = [ln for ln in r.stderr.splitlines() if ln.strip()]
+    assert len(err) == 1 and "backend: 'cuda' cannot run here" in err[0], r.stderr
+    assert "Traceback" not in r.stderr
+
+
+def test_the_device_exclusion_test_flags_what_the_cpu_flags():
+    from sphidem.backends.cuda.fluid import CudaFluidSystem
+
+    systems = [_tiny_tank(cls, "dbc") for cls in (FluidSystem, CudaFluidSystem)]
+    masks = []
+    for s in systems:
+        assert s.outliers(np.array([0.03, 0.02, 0.04]), True, 0.005, 700.0, 1300.0) == (None, None)
+        x, rho = s.fluid_x.copy(), s.fluid_rho.copy()
+        x[3, 0] = 0.0371  # 7.1 mm behind the wall x = 0.03
+        rho[7] = 650.0
+        s.fluid_x, s.fluid_rho = x, rho
+        masks.append(s.outliers(np.array([0.03, 0.02, 0.04]), True, 0.005, 700.0, 1300.0))
+    for (out_a, dense_a), (out_b, dense_b) in [masks]:
+        np.testing.assert_array_equal(out_a, out_b)
+        np.testing.assert_array_equal(dense_a, dense_b)
+    assert np.flatnonzero(masks[0][0]).tolist() == [3] and np.flatnonzero(masks[0][1]).tolist() == [7]
+
+
+TINY_CASE = """
+[case]
+name = "tiny"
+t_end = 0.0006
+
+[output]
+every = 0.0003
+
+[domain]
+size = [0.03, 0.02, 0.04]
+
+[fluid]
+density = 1000.0
+dp = 0.01
+blocks = [{ min = [0.0, 0.0, 0.0], max = [0.02, 0.02, 0.03] }]
+
+[sph]
+boundary = "mdbc"
+hdp = 1.0
+
+[probes]
+pressure = [{ name = "bottom", point = [0.01, 0.01, 0.005] }]
+"""
+
+
+def test_a_run_on_the_device_writes_what_a_cpu_run_writes(tmp_path):
+    from sphidem.run import simulation
+
+    case_file = tmp_path / "tiny.toml"
+    case_file.write_text(TINY_CASE)
+    summaries, probes = [], []
+    for backend in ("cpu", "cuda"):
+        c, source, scene, run_dir = simulation.prepare(str(case_file), [f'run.backend="{backend}"'],
+                                                       out=str(tmp_path / backend))
+        s = simulation.start(c, source, scene, run_dir)
+        assert s["status"] == "completed", s
+        summaries.append(s)
+        probes.append(np.genfromtxt(run_dir / "probes.csv", delimiter=",", names=True))
+        for name in ("final.png", "energy.csv", "checkpoint.npz", "fluid.pvd"):
+            assert (run_dir / name).exists(), (backend, name)
+    cpu, gpu = summaries
+    assert gpu["steps"] == cpu["steps"]
+    assert gpu["fluid_kinetic_energy"] == pytest.approx(cpu["fluid_kinetic_energy"], rel=1e-10)
+    # probes.csv holds 9 significant digits
+    np.testing.assert_allclose(probes[1]["p_bottom"], probes[0]["p_bottom"], rtol=2e-9)
+    assert len(probes[0]["p_bottom"]) >= 3
+
+
+GRAIN_CASE = """
+[case]
+name = "tiny-grain"
+t_end = 0.0004
+
+[output]
+every = 0.0002
+
+[domain]
+size = [0.06, 0.03, 0.05]
+
+[fluid]
+density = 1000.0
+dp = 0.01
+blocks = [{ min = [0.0, 0.0, 0.0], max = [0.03, 0.03, 0.03] }]
+
+[sph]
+boundary = "mdbc"
+hdp = 1.0
+
+[dem]
+kn = 1.0e4
+kt = 9.0e3
+
+[[grains]]
+shape = "sphere"
+radius = 0.011
+density = 1500.0
+position = [0.036, 0.015, 0.0125]
+velocity = [-5.0, 0.0, -0.2]
+angular_velocity = [0.0, 5.0, 0.0]
+"""
+
+
+def test_a_coupled_run_on_the_device_equals_the_cpu(tmp_path):
+    # a sphere thrown at the water column, boundary particles placed on the device, the fluid
+    # load and the impermeability correction reduced there, the DEM on the host
+    from sphidem.run import simulation
+
+    case_file = tmp_path / "grain.toml"
+    case_file.write_text(GRAIN_CASE)
+    runs = []
+    for backend in ("cpu", "cuda"):
+        c, source, scene, run_dir = simulation.prepare(str(case_file), [f'run.backend="{backend}"'],
+                                                       out=str(tmp_path / backend))
+        run = simulation.Run(c, source, scene, run_dir)
+        s = run.run()
+        assert s["status"] == "completed", s
+        runs.append(run)
+    a, b = runs
+    assert b.steps == a.steps
+    for name in ("x", "v", "omega", "q"):
+        np.testing.assert_allclose(getattr(b.state, name), getattr(a.state, name), rtol=1e-10, atol=1e-14)
+    fa, fb = np.argsort(a.fluid.fluid_id), np.argsort(b.fluid.fluid_id)
+    np.testing.assert_allclose(b.fluid.fluid_x[fb], a.fluid.fluid_x[fa], rtol=0, atol=1e-15)
+    np.testing.assert_allclose(b.fluid.fluid_v[fb], a.fluid.fluid_v[fa], rtol=0,
+                               atol=1e-10 * np.abs(a.fluid.fluid_v).max())
+    ba, bb = np.argsort(a.fluid.bound_id), np.argsort(b.fluid.bound_id)
+    np.testing.assert_allclose(b.fluid.bound.x[bb], a.fluid.bound.x[ba], rtol=0, atol=1e-15)
+    load_a, load_b = a.coupled.fluid_loads(), b.coupled.fluid_loads()
+    for u, w in zip(load_a, load_b):
+        np.testing.assert_allclose(w, u, rtol=1e-9, atol=1e-12 * np.abs(u).max())
+    assert np.abs(load_a[0]).max() > 0  # the water acts on the grain
+    assert a.fluid.penetration["grain_corrections"] >= 1  # and a particle was put out of it
+    for k, v in a.fluid.penetration.items():
+        assert b.fluid.penetration[k] == pytest.approx(v, rel=1e-9, abs=1e-15), k
+
+
+def test_running_a_case_imports_no_gpu_code_and_no_file_readers():
+    # a CPU install stays as it is: the CUDA backend, meshes, NRRD and the image readers load
+    # only when a command needs them
+    code = ("import sys; from sphidem.run import simulation; import sphidem.cli; "
+            "print([m for m in ('sphidem.backends.cuda', 'numba_cuda.numba.cuda.cudadrv', 'trimesh', 'nrrd', "
+            "'meshio', 'skimage', 'tifffile', 'dask') if m in sys.modules])")
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0, r.stderr
+    assert r.stdout.strip() == "[]"
