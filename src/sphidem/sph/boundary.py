@@ -414,6 +414,18 @@ _CHUNKS = 64
 
 
 @plain(options="pairs")
+def add_load(buf, c, k, fx, fy, fz, rx, ry, rz):
+    """Add the force (fx, fy, fz) and its moment r × F about a body's centre (arm r) to
+    ``buf[c, k, 0:6]``."""
+    buf[c, k, 0] += fx
+    buf[c, k, 1] += fy
+    buf[c, k, 2] += fz
+    buf[c, k, 3] += ry * fz - rz * fy
+    buf[c, k, 4] += rz * fx - rx * fz
+    buf[c, k, 5] += rx * fy - ry * fx
+
+
+@plain(options="pairs")
 def force_torque_chunk(c, nchunk, targets, bx, bacc, bmass, body, centres, buf):
     """Chunk c of ``nchunk`` fixed chunks of the boundary entries ``targets``: each body's
     Σ m a and Σ (r − x_B) × m a over its particles in the chunk, added to ``buf[c, body]``."""
@@ -431,12 +443,7 @@ def force_torque_chunk(c, nchunk, targets, bx, bacc, bmass, body, centres, buf):
         rx = bx[p, 0] - centres[k, 0]
         ry = bx[p, 1] - centres[k, 1]
         rz = bx[p, 2] - centres[k, 2]
-        buf[c, k, 0] += fxp
-        buf[c, k, 1] += fyp
-        buf[c, k, 2] += fzp
-        buf[c, k, 3] += ry * fzp - rz * fyp
-        buf[c, k, 4] += rz * fxp - rx * fzp
-        buf[c, k, 5] += rx * fyp - ry * fxp
+        add_load(buf, c, k, fxp, fyp, fzp, rx, ry, rz)
 
 
 _force_torque_chunk = cpu(force_torque_chunk)

@@ -390,13 +390,17 @@ class FluidSystem:
         if self.n_steps % int(self.params.resort_every) == 0:
             self.resort_fluid()
         t0 = time.perf_counter()
-        dt = symplectic_step(self)
+        dt = self._advance()
         self.impermeable_walls()
         self.wall_time += time.perf_counter() - t0
         self.t += dt
         self.n_steps += 1
         self.check_finite()
         return dt
+
+    def _advance(self):
+        """The symplectic update of the state (:func:`~sphidem.sph.integrator.symplectic_step`)."""
+        return symplectic_step(self)
 
     def impermeable_walls(self):
         """Fluid particles behind the tank's planes back onto them, their inward velocity removed

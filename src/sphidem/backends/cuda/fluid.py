@@ -12,8 +12,6 @@ Bodies (grains) move their boundary particles on the device (:mod:`.coupling`); 
 ``bound`` is then copied back when read.
 """
 
-import time
-
 import numpy as np
 from numba import cuda
 
@@ -281,18 +279,9 @@ class CudaFluidSystem(FluidSystem):
         d["fluid_acc"].copy_to_device(acc)
         return dt
 
-    def step(self):
-        """One symplectic step on the device; returns dt (s)."""
-        if self.n_steps % int(self.params.resort_every) == 0:
-            self.resort_fluid()
-        t0 = time.perf_counter()
+    def _advance(self):
         dt = self._symplectic()
         self._mark_stale()
-        self.impermeable_walls()
-        self.wall_time += time.perf_counter() - t0
-        self.t += dt
-        self.n_steps += 1
-        self.check_finite()
         return dt
 
     def impermeable_walls(self):

@@ -31,6 +31,7 @@ _tank_plane_body = gpu(impermeability.tank_plane_body)
 _outlier_body = gpu(guards.outlier_body)
 _place_body = gpu(grain_particles.place_body)
 _force_torque_chunk = gpu(boundary.force_torque_chunk)
+_add_load = gpu(boundary.add_load)
 _solid_surface_body = gpu(impermeability.solid_surface_body)
 
 
@@ -232,12 +233,7 @@ def grain_corrections(x, rho, mass, gx, depth, who, dv, buf, stats):
                 rx = x[i, 0] - gx[g, 0]
                 ry = x[i, 1] - gx[g, 1]
                 rz = x[i, 2] - gx[g, 2]
-                buf[c, g, 0] += jx
-                buf[c, g, 1] += jy
-                buf[c, g, 2] += jz
-                buf[c, g, 3] += ry * jz - rz * jy
-                buf[c, g, 4] += rz * jx - rx * jz
-                buf[c, g, 5] += rx * jy - ry * jx
+                _add_load(buf, c, g, jx, jy, jz, rx, ry, rz)
                 if depth[i, q] > 0.0:
                     stats[c, 0] += 1.0
                     stats[c, 1] += area * depth[i, q]
