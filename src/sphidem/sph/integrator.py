@@ -89,28 +89,28 @@ _wall_predictor_body = cpu(wall_predictor_body)
 _wall_corrector_body = cpu(wall_corrector_body)
 
 
+# one parallel region per stage, the fluid's entries and then the DBC walls' (on small cases each
+# region's start costs more than its work)
 @numba.njit(**JIT_PARALLEL)
-def _predictor(x0, v0, rho_n, acc, drho, half, x, v, rho):
-    for i in prange(x.shape[0]):
-        _predictor_body(i, x0, v0, rho_n, acc, drho, half, x, v, rho)
-
-
-@numba.njit(**JIT_PARALLEL)
-def _corrector(x0, v0, rho_n, acc, drho, dt, x, v, rho):
-    for i in prange(x.shape[0]):
-        _corrector_body(i, x0, v0, rho_n, acc, drho, dt, x, v, rho)
-
-
-@numba.njit(**JIT_PARALLEL)
-def _wall_predictor(brho_n, bdrho, half, rho0, brho):
-    for b in prange(brho.shape[0]):
-        _wall_predictor_body(b, brho_n, bdrho, half, rho0, brho)
+def _predictor(x0, v0, rho_n, acc, drho, half, x, v, rho, walls, brho_n, bdrho, rho0, brho):
+    n = x.shape[0]
+    m = brho.shape[0] if walls else 0
+    for k in prange(n + m):
+        if k < n:
+            _predictor_body(k, x0, v0, rho_n, acc, drho, half, x, v, rho)
+        else:
+            _wall_predictor_body(k - n, brho_n, bdrho, half, rho0, brho)
 
 
 @numba.njit(**JIT_PARALLEL)
-def _wall_corrector(brho_n, bdrho, dt, rho0, brho):
-    for b in prange(brho.shape[0]):
-        _wall_corrector_body(b, brho_n, bdrho, dt, rho0, brho)
+def _corrector(x0, v0, rho_n, acc, drho, dt, x, v, rho, walls, brho_n, bdrho, rho0, brho):
+    n = x.shape[0]
+    m = brho.shape[0] if walls else 0
+    for k in prange(n + m):
+        if k < n:
+            _corrector_body(k, x0, v0, rho_n, acc, drho, dt, x, v, rho)
+        else:
+            _wall_corrector_body(k - n, brho_n, bdrho, dt, rho0, brho)
 
 
 def symplectic_step(system):
@@ -133,15 +133,13 @@ def symplectic_step(system):
     s.check_time_step(dt)
     half = 0.5 * dt
     parallel = s.params.parallel
-    threads_for(parallel, _predictor, x0, v0, rho_n, acc, drho, half, s.fluid_x, s.fluid_v, s.fluid_rho)
-    if not mdbc:
-        threads_for(parallel, _wall_predictor, brho_n, bdrho, half, rho0, s.bound_rho)
+    threads_for(parallel, _predictor, x0, v0, rho_n, acc, drho, half, s.fluid_x, s.fluid_v, s.fluid_rho,
+                not mdbc, brho_n, bdrho, rho0, s.bound_rho)
 
     # corrector: forces at n + 1/2
     s.update_boundary("corrector", dt)
     acc, drho, bdrho, visc = s.forces(s.fluid_x, s.fluid_v, s.fluid_rho, s.bound_rho)
-    threads_for(parallel, _corrector, x0, v0, rho_n, acc, drho, dt, s.fluid_x, s.fluid_v, s.fluid_rho)
-    if not mdbc:
-        threads_for(parallel, _wall_corrector, brho_n, bdrho, dt, rho0, s.bound_rho)
+    threads_for(parallel, _corrector, x0, v0, rho_n, acc, drho, dt, s.fluid_x, s.fluid_v, s.fluid_rho,
+                not mdbc, brho_n, bdrho, rho0, s.bound_rho)
     s.fluid_acc = acc
     return dt
