@@ -13,8 +13,9 @@ from .compiler import gpu
 
 _cell_coords = gpu(cell_coords)
 
-THREADS = 128
-"""Threads per block of the one-thread-per-item kernels."""
+THREADS = 32 if config.ENABLE_CUDASIM else 128
+"""Threads per block of the one-thread-per-item kernels (the simulator starts a Python thread for
+each, so its blocks are small)."""
 
 
 def blocks(n):
