@@ -324,13 +324,25 @@ angular_velocity = [0.0, 5.0, 0.0]
 """
 
 
-def test_a_coupled_run_on_the_device_equals_the_cpu(tmp_path):
-    # a sphere thrown at the water column, boundary particles placed on the device, the fluid
-    # load and the impermeability correction reduced there, the DEM on the host
+SECOND_GRAIN = """
+[[grains]]
+shape = "sphere"
+radius = 0.011
+density = 1500.0
+position = [0.036, 0.015, 0.0342]
+velocity = [-5.0, 0.0, -0.2]
+"""
+
+
+@pytest.mark.parametrize("grains", [1, 2])
+def test_a_coupled_run_on_the_device_equals_the_cpu(tmp_path, grains):
+    # a sphere thrown at the water column (and a second one on it, pressed 0.3 mm into it), boundary
+    # particles placed on the device, the fluid load and the impermeability correction reduced
+    # there per grain, the DEM on the host
     from sphidem.run import simulation
 
     case_file = tmp_path / "grain.toml"
-    case_file.write_text(GRAIN_CASE)
+    case_file.write_text(GRAIN_CASE + (SECOND_GRAIN if grains == 2 else ""))
     runs = []
     for backend in ("cpu", "cuda"):
         c, source, scene, run_dir = simulation.prepare(str(case_file), [f'run.backend="{backend}"'],
@@ -352,8 +364,10 @@ def test_a_coupled_run_on_the_device_equals_the_cpu(tmp_path):
     load_a, load_b = a.coupled.fluid_loads(), b.coupled.fluid_loads()
     for u, w in zip(load_a, load_b):
         np.testing.assert_allclose(w, u, rtol=1e-9, atol=1e-12 * np.abs(u).max())
-    assert np.abs(load_a[0]).max() > 0  # the water acts on the grain
-    assert a.fluid.penetration["grain_corrections"] >= 1  # and a particle was put out of it
+    assert np.all(np.abs(load_a[0]).max(axis=1) > 0)  # the water acts on every grain
+    assert a.fluid.penetration["grain_corrections"] >= 1  # and a particle was put out of one
+    if grains == 2:
+        assert a.solver.report.contact_nodes > 0 or a.solver.report.max_overlap > 0  # they touch
     for k, v in a.fluid.penetration.items():
         assert b.fluid.penetration[k] == pytest.approx(v, rel=1e-9, abs=1e-15), k
 
