@@ -64,7 +64,7 @@ from ..physics.kernel import wendland_f_near, wendland_wf_near
 from ..physics.mdbc import linear_extrapolation, solve4
 from ..physics.sph_pairs import continuity_pair, momentum_pair
 from ..precision import INDEX, JIT_PAIRS_PARALLEL, REAL
-from .cell_walk import REACH, block_empty, cell_range, row_window
+from .cell_walk import REACH, block_empty, cell_coords, cell_range, row_window
 from .columns import position_columns
 
 FIXED_WALL = -1
@@ -361,23 +361,11 @@ def dbc_rate_body(b, bx, bv, brho, fcol, fmass, origin, inv_cell, dims, f_start,
     """DBC density rate dρ_b/dt = ρ_b Σ_f (m_f/ρ_f) v_bf·∇_bW_bf of boundary particle b, by a
     gather over its fluid neighbours (the CUDA backend's; the CPU takes the same terms from the
     fluid pass, :mod:`sphidem.sph.chunks`)."""
-    fx = fcol[0]
-    fy = fcol[1]
-    fz = fcol[2]
-    fvx = fcol[3]
-    fvy = fcol[4]
-    fvz = fcol[5]
-    frho = fcol[6]
-    xb = bx[b, 0]
-    yb = bx[b, 1]
-    zb = bx[b, 2]
+    xb, yb, zb = bx[b, 0], bx[b, 1], bx[b, 2]
     r2max = 4.0 * h * h
-    inv_h = 1.0 / h
     f_coef = -5.0 * a_d / (h * h)
     s = 0.0
-    cx = min(max(int((xb - origin[0]) * inv_cell), 0), dims[0] - 1)
-    cy = min(max(int((yb - origin[1]) * inv_cell), 0), dims[1] - 1)
-    cz = min(max(int((zb - origin[2]) * inv_cell), 0), dims[2] - 1)
+    cx, cy, cz = cell_coords(xb, yb, zb, origin, inv_cell, dims)
     if not block_empty(cx, cy, cz, dims, f_start):
         for zz in range(max(cz - REACH, 0), min(cz + REACH, dims[2] - 1) + 1):
             for yy in range(max(cy - REACH, 0), min(cy + REACH, dims[1] - 1) + 1):
@@ -385,13 +373,13 @@ def dbc_rate_body(b, bx, bv, brho, fcol, fmass, origin, inv_cell, dims, f_start,
                 x0, x1 = row_window(xb, yb, zb, cx, yy, zz, origin, inv_cell, dims, r2max)
                 lo, hi = cell_range(f_start, base, x0, x1)
                 for j in range(lo, hi):
-                    dx = fx[j] - xb
-                    dy = fy[j] - yb
-                    dz = fz[j] - zb
+                    dx = fcol[0, j] - xb
+                    dy = fcol[1, j] - yb
+                    dz = fcol[2, j] - zb
                     r2 = dx * dx + dy * dy + dz * dz
-                    fr = wendland_f_near(r2, inv_h, f_coef) if r2 < r2max else 0.0
-                    dot = (fvx[j] - bv[b, 0]) * dx + (fvy[j] - bv[b, 1]) * dy + (fvz[j] - bv[b, 2]) * dz
-                    s += continuity_pair(fmass / frho[j], dot, fr)
+                    fr = wendland_f_near(r2, 1.0 / h, f_coef) if r2 < r2max else 0.0
+                    dot = (fcol[3, j] - bv[b, 0]) * dx + (fcol[4, j] - bv[b, 1]) * dy + (fcol[5, j] - bv[b, 2]) * dz
+                    s += continuity_pair(fmass / fcol[6, j], dot, fr)
     out[b] = brho[b] * s
 
 
