@@ -168,10 +168,12 @@ class CudaFluidSystem(FluidSystem):
         dev = self.__dict__.get("_dev")
         return dev["fluid_x"].shape[0] if dev is not None else super().n_fluid
 
-    # ------------------------------------------------------------------ the step
-    def set_parallel(self, parallel: bool):
-        super().set_parallel(parallel)  # the host helpers (fluid_pressure) keep the CPU kernels
+    @property
+    def n_bound(self):
+        # from the device's array: reading ``bound`` would copy it back after the grains moved
+        return self._d_bx.shape[0] if "_d_bx" in self.__dict__ else len(self.__dict__["_bound"])
 
+    # ------------------------------------------------------------------ the step
     def resort_fluid(self):
         """Re-order the fluid arrays by cell on the device."""
         d = self._d
