@@ -17,6 +17,7 @@ import numpy as np
 
 from ..errors import InputError
 from ..precision import INDEX, JIT_STRICT, REAL
+from ..run.guards import fluid_outliers
 from ..threads import threads_for
 from . import boundary as bnd
 from . import interaction as inter
@@ -351,8 +352,6 @@ class FluidSystem:
         dense) of those that left the domain or are more than ``tol`` behind the tank
         [0, ``size``]'s walls, and of those whose density left [rho_lo, rho_hi]; (None, None) if
         there are none."""
-        from ..run.guards import fluid_outliers
-
         n = self.n_fluid
         out, dense = np.empty(n, np.bool_), np.empty(n, np.bool_)
         if not fluid_outliers(self.fluid_x, self.fluid_rho, np.asarray(self.domain_lo, REAL),

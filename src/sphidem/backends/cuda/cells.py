@@ -18,6 +18,10 @@ THREADS = 32 if config.ENABLE_CUDASIM else 128
 each, so its blocks are small)."""
 
 
+CHUNKS = 256
+"""Fixed chunks of the per-body reductions (one thread each, summed on the host in chunk order)."""
+
+
 def blocks(n):
     """Blocks of :data:`THREADS` covering n items (at least one)."""
     return max((int(n) + THREADS - 1) // THREADS, 1)

@@ -18,12 +18,8 @@ from ...errors import InputError
 from ...precision import INDEX, REAL
 from ...sph import impermeability as imp
 from . import kernels as K
-from .cells import THREADS, blocks
+from .cells import CHUNKS, THREADS, blocks
 from .fluid import _max
-
-CHUNKS = 256
-"""Fixed chunks of the per-grain reductions (one thread each)."""
-
 
 class CudaCoupledSystem(CoupledSystem):
     """:class:`~sphidem.coupling.coupled_step.CoupledSystem` on a CudaFluidSystem."""

@@ -20,7 +20,7 @@ from ...sph import impermeability as imp
 from ...sph.integrator import time_step_from_maxima
 from ...sph.system import FluidSystem
 from . import kernels as K
-from .cells import THREADS, blocks, build_cell_list
+from .cells import CHUNKS, THREADS, blocks, build_cell_list
 
 STATE = ("fluid_x", "fluid_v", "fluid_rho", "fluid_acc", "fluid_id", "bound_rho", "bound_acc")
 """The FluidSystem arrays held on the device."""
@@ -138,8 +138,6 @@ class CudaFluidSystem(FluidSystem):
     def body_loads(self, centres):
         """Fluid force and torque on bodies 0..B−1 about ``centres`` (B,3): (F, T), from the
         boundary particles' accelerations on the device."""
-        from .coupling import CHUNKS
-
         centres = np.ascontiguousarray(centres, REAL).reshape(-1, 3)
         buf = cuda.to_device(np.zeros((CHUNKS, centres.shape[0], 6), REAL))
         K.force_torque[blocks(CHUNKS), THREADS](self._d_targets, self._d_bx, self._d["bound_acc"],
