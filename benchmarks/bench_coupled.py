@@ -32,7 +32,7 @@ def main():
     for _ in range(args.steps):
         run.coupled.step()
     coupled = (time.perf_counter() - t) / args.steps
-    f.boundary_update = None  # grains frozen: the fluid alone, same particles
+    # the fluid alone (its steps leave the grains where they are), same particles
     t = time.perf_counter()
     for _ in range(args.steps):
         f.step()

@@ -38,7 +38,7 @@ def test_laws_compiled_for_cuda_give_the_cpu_numbers():
     n = 16
     args = rng.uniform(0.1, 1.0, (n, 20))
     laws = [
-        (kernel.wendland_wf_near, 4), (sph_pairs.momentum_pair, 15), (sph_pairs.diffusion_pair, 7),
+        (kernel.wendland_wf_near, 4), (sph_pairs.momentum_pair, 15), (sph_pairs.diffusion_pair, 6),
         (sph_pairs.hydrostatic_density_series, 2), (eos.floored_pressure, 4), (mdbc.solve4, 20),
         (impermeability.two_surface_contact, 3), (contact.node_force, 15),
     ]
@@ -53,7 +53,7 @@ def test_laws_compiled_for_cuda_give_the_cpu_numbers():
             s, lam = dev[1](a[i, 0], a[i, 1], a[i, 2], a[i, 3], a[i, 4], a[i, 5] - 0.5, a[i, 6], a[i, 7],
                             a[i, 8], a[i, 9], a[i, 10], a[i, 11], a[i, 12], a[i, 13], a[i, 14])
             out[i, 2], out[i, 3] = s, lam
-            out[i, 4] = dev[2](a[i, 0], a[i, 1], a[i, 2], a[i, 3], a[i, 4], a[i, 5], a[i, 6])
+            out[i, 4] = dev[2](a[i, 0], a[i, 1], a[i, 2], a[i, 3], a[i, 4], a[i, 5])
             out[i, 5] = dev[3](a[i, 0] - 0.5, 1000.0)
             out[i, 6] = dev[4](1000.0 * a[i, 0] + 500.0, 1000.0, 1e5, -1e3)
             det, x0, x1, x2, x3 = dev[5](a[i, 0] + 2.0, a[i, 1], a[i, 2], a[i, 3], a[i, 4], a[i, 5] + 2.0,
@@ -74,7 +74,7 @@ def test_laws_compiled_for_cuda_give_the_cpu_numbers():
     for i, a in enumerate(args):
         ref[i, 0:2] = cpu[0](a[0], a[1], a[2], -a[3])
         ref[i, 2:4] = cpu[1](a[0], a[1], a[2], a[3], a[4], a[5] - 0.5, *a[6:15])
-        ref[i, 4] = cpu[2](*a[:7])
+        ref[i, 4] = cpu[2](*a[:6])
         ref[i, 5] = cpu[3](a[0] - 0.5, 1000.0)
         ref[i, 6] = cpu[4](1000.0 * a[0] + 500.0, 1000.0, 1e5, -1e3)
         m = a[:16].copy()
@@ -125,10 +125,10 @@ def test_the_device_cell_list_is_the_cpu_counting_sort():
     np.testing.assert_array_equal(d_order.copy_to_host(), order)
 
 
-def _tiny_tank(cls, boundary):
+def _tiny_tank(cls, boundary, precision="float64"):
     """12 fluid particles in a 3 × 2 × 4 cm tank with two wall layers (h = dp: the fewest
     boundary particles, so that the simulator takes seconds), moving, one behind the floor."""
-    p = replace(cases._params(0.01, {}), boundary=boundary, hdp=1.0)
+    p = replace(cases._params(0.01, {}), boundary=boundary, hdp=1.0, precision=precision)
     size = np.array([0.03, 0.02, 0.04])
     fluid = cases.fill_block((0, 0, 0), (0.02, 0.02, 0.03), 0.01)
     walls = cases.tank_walls(size, 0.01, cases.wall_layers(0.01, 0.01))
@@ -160,6 +160,26 @@ def test_steps_on_the_device_equal_the_cpu(boundary):
     for k, v in a.penetration.items():
         assert b.penetration[k] == pytest.approx(v, rel=1e-12, abs=1e-18), k
     assert b.t == pytest.approx(a.t, rel=1e-13)
+
+
+def test_mixed_precision_steps_on_the_device_equal_the_cpu_to_float32():
+    """run.precision = "mixed" on both backends: the same float32 pair terms (to a few u =
+    2⁻²⁴ ≈ 6e-8: the simulator runs them as NumPy float32, whose sqrt and division round as the
+    CPU's but may be evaluated through float64), against the float64 run that they must differ
+    from by more than round-off of float64."""
+    from sphidem.backends.cuda.fluid import CudaFluidSystem
+
+    a = _tiny_tank(FluidSystem, "dbc", "mixed")
+    b = _tiny_tank(CudaFluidSystem, "dbc", "mixed")
+    ref = _tiny_tank(FluidSystem, "dbc")
+    for _ in range(2):
+        a.step(), b.step(), ref.step()
+    fa, fb, fr = np.argsort(a.fluid_id), np.argsort(b.fluid_id), np.argsort(ref.fluid_id)
+    vmax = np.abs(a.fluid_v).max()
+    np.testing.assert_allclose(b.fluid_v[fb], a.fluid_v[fa], rtol=0, atol=1e-6 * vmax)
+    # the densities move by ~10 kg/m³ in these two steps: 1e-6 of that
+    np.testing.assert_allclose(b.fluid_rho[fb], a.fluid_rho[fa], rtol=0, atol=1e-5)
+    assert np.abs(a.fluid_v[fa] - ref.fluid_v[fr]).max() > 1e-12 * vmax
 
 
 def test_the_device_guard_names_a_non_finite_particle():
@@ -208,6 +228,12 @@ def test_every_kernel_compiles_to_ptx_for_hopper():
     assert r.returncode == 0, r.stderr[-3000:]
     lines = [ln for ln in r.stdout.splitlines() if "characters of PTX" in ln]
     assert len(lines) >= 19 and any(ln.startswith("kernels.fluid_pass") for ln in lines)
+    # run.precision = "mixed": the pair passes' arithmetic is float32 on the device; float64 has none
+    counts = {ln.split()[0]: (int(ln.split()[-6]), int(ln.split()[-3])) for ln in lines}
+    for name in ("fluid_pass", "boundary_pass", "dbc_rates"):
+        assert counts[f"kernels.{name}"][0] == 0, (name, counts[f"kernels.{name}"])
+        f32, f64 = counts[f"kernels.{name}_mixed"]
+        assert f32 > 40 and f64 < counts[f"kernels.{name}"][1], (name, f32, f64)
 
 
 def test_asking_for_cuda_without_a_gpu_is_one_line_and_exit_2(tmp_path):
@@ -318,6 +344,7 @@ kt = 9.0e3
 shape = "sphere"
 radius = 0.011
 density = 1500.0
+node_count = 200
 position = [0.036, 0.015, 0.0125]
 velocity = [-5.0, 0.0, -0.2]
 angular_velocity = [0.0, 5.0, 0.0]
@@ -329,6 +356,7 @@ SECOND_GRAIN = """
 shape = "sphere"
 radius = 0.011
 density = 1500.0
+node_count = 200
 position = [0.036, 0.015, 0.0342]
 velocity = [-5.0, 0.0, -0.2]
 """
@@ -338,7 +366,8 @@ velocity = [-5.0, 0.0, -0.2]
 def test_a_coupled_run_on_the_device_equals_the_cpu(tmp_path, grains):
     # a sphere thrown at the water column (and a second one on it, pressed 0.3 mm into it), boundary
     # particles placed on the device, the fluid load and the impermeability correction reduced
-    # there per grain, the DEM on the host
+    # there per grain, the DEM sub-steps on the device (200 nodes a sphere: the simulator runs
+    # each grain's and pair's thread as Python)
     from sphidem.run import simulation
 
     case_file = tmp_path / "grain.toml"
@@ -370,6 +399,56 @@ def test_a_coupled_run_on_the_device_equals_the_cpu(tmp_path, grains):
         assert a.solver.report.contact_nodes > 0 or a.solver.report.max_overlap > 0  # they touch
     for k, v in a.fluid.penetration.items():
         assert b.fluid.penetration[k] == pytest.approx(v, rel=1e-9, abs=1e-15), k
+
+
+@pytest.mark.parametrize("damping", ["none", "local"])
+def test_dem_steps_on_the_device_equal_the_cpu(damping):
+    """Two grains (a sphere and a box) pressed together and onto the floor, sliding and spinning:
+    pair and wall contacts with tangential springs, gravity, an external load and (for settling)
+    Cundall damping, 12 steps in two advances. Poses, velocities, loads and every spring agree
+    with the CPU's to 1e-10 relative (the kernels sum in the CPU's order; the rotation matrices
+    are formed by another expression, ±1 ulp)."""
+    from sphidem.backends.cuda.dem import CudaDemSolver, CudaDemState
+    from sphidem.dem import DemParameters, DemSolver, build_model, initial_state
+    from sphidem.grains import shapes
+
+    ball = shapes.sphere(0.01, density=2500.0, resolution=12, node_count=60)
+    brick = shapes.box((0.016, 0.012, 0.01), density=2500.0, resolution=12, node_count=60)
+    params = DemParameters(kn=2e3, kt=1.8e3, friction=0.4, restitution=0.5, damping=damping,
+                           damping_coefficient=0.3 if damping == "local" else 0.0)
+    walls = (np.array([[0.0, 0.0, 0.0]]), np.array([[0.0, 0.0, 1.0]]))
+    model = build_model([ball, brick], [0, 1], params, walls=walls)
+    x = [[0.0, 0.0, 0.0099], [0.0175, 0.001, 0.0049]]
+    q = [[1, 0, 0, 0], [0.995, 0.0, 0.0, 0.0998]]
+    args = dict(x=x, q=q, v=[[0.05, 0.01, -0.02], [-0.03, 0.0, 0.0]], omega=[[0.0, 3.0, 1.0], [0.0, 0.0, -2.0]])
+    ext_f = np.array([[0.0, 0.0, -1e-3], [1e-3, 0.0, 0.0]])
+    ext_t = np.array([[0.0, 1e-6, 0.0], [0.0, 0.0, 0.0]])
+    cpu, a = DemSolver(model), initial_state(model, **args)
+    dev, b = CudaDemSolver(model), CudaDemState.of(initial_state(model, **args))
+    h = cpu.dt
+    for n in (5, 7):
+        cpu.advance(a, h, n, ext_f, ext_t)
+        dev.advance(b, h, n, ext_f, ext_t)
+    assert cpu.report.contact_nodes > 0 and a.pairs.shape[0] == 1  # the pair and the floor touch
+    assert dev.report.contact_nodes == cpu.report.contact_nodes
+    for name in ("x", "q", "v", "L", "omega"):
+        ref, got = getattr(a, name), getattr(b, name)
+        np.testing.assert_allclose(got, ref, rtol=0, atol=1e-10 * np.abs(ref).max(), err_msg=name)
+    for name in ("force", "torque", "wall_overlap"):
+        ref, got = getattr(cpu, name), getattr(dev, name)
+        np.testing.assert_allclose(got, ref, rtol=0, atol=1e-10 * np.abs(ref).max(), err_msg=name)
+    np.testing.assert_array_equal(b.pairs, a.pairs)
+    for name in ("hist_ft", "wall_ft"):
+        ref, got = getattr(a, name), getattr(b, name)
+        assert np.abs(ref).max() > 0, name
+        np.testing.assert_allclose(got, ref, rtol=0, atol=1e-10 * np.abs(ref).max(), err_msg=name)
+    before = {k: getattr(b, k).copy() for k in ("x", "L", "hist_ft", "wall_ft")}
+    saved = b.copy()  # the coupling's save and restore, on the device
+    dev.advance(b, h, 2, ext_f, ext_t)
+    assert not np.array_equal(b.wall_ft, before["wall_ft"])
+    b.restore(saved)
+    for k, v in before.items():
+        np.testing.assert_array_equal(getattr(b, k), v, err_msg=k)
 
 
 def test_running_a_case_imports_no_gpu_code_and_no_file_readers():

@@ -55,3 +55,40 @@ def test_only_marked_functions_compile():
     assert not is_plain(unmarked) and is_plain(_square)
     with pytest.raises(TypeError, match="not marked as a plain function"):
         Compiler("x", lambda fn, options: fn)(unmarked)
+
+
+def test_the_mixed_compilers_keep_the_pair_laws_in_float32():
+    """Float literals are narrowed with the arguments: every pair law returns float32 from
+    float32 arguments (a bare 0.5 or 1.0 would widen the whole chain to float64)."""
+    import numpy as np
+
+    from sphidem.backends.cpu.compiler import cpu, cpu_mixed
+    from sphidem.physics import kernel, sph_pairs
+
+    f32 = np.float32
+    for law, n in ((kernel.wendland_f_near, 3), (kernel.wendland_wf_near, 4), (sph_pairs.momentum_pair, 15),
+                   (sph_pairs.continuity_pair, 3), (sph_pairs.hydrostatic_density_series, 2),
+                   (sph_pairs.diffusion_pair, 6), (sph_pairs.artificial_viscosity, 5)):
+        fn = cpu_mixed(law)
+        out = fn(*[f32(0.3 + 0.1 * k) for k in range(n)])
+        ret = fn.nopython_signatures[0].return_type
+        assert all(t == numba.float32 for t in getattr(ret, "types", (ret,))), (law.__name__, ret)
+        ref = cpu(law)(*[0.3 + 0.1 * k for k in range(n)])
+        np.testing.assert_allclose(out, ref, rtol=1e-6)  # the same law, in float32
+    # each variant has its own name in numba's cache (the cache keys on name and bytecode only)
+    assert cpu_mixed(kernel.wendland_f_near).py_func.__qualname__ != cpu(kernel.wendland_f_near).py_func.__qualname__
+
+
+@plain
+def _literal_heavy(x):
+    return 0.5 * x + 1.0 / 3.0
+
+
+def test_a_literal_cast_compiles_from_the_source_with_every_float_literal_cast():
+    import numpy as np
+
+    narrow = Compiler("narrow", lambda fn, options: numba.njit(fn), literal=np.float32)
+    fn = narrow(_literal_heavy)
+    assert fn(np.float32(2.0)) == np.float32(0.5) * np.float32(2.0) + np.float32(1.0) / np.float32(3.0)
+    assert fn.nopython_signatures[0].return_type == numba.float32
+    assert Compiler("wide", lambda fn, options: numba.njit(fn))(_literal_heavy)(np.float32(2.0)) == 1.0 + 1.0 / 3.0

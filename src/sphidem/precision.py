@@ -1,13 +1,18 @@
 """Numeric choices made in one place: the dtype of the hot arrays and the numba options.
 
 ``REAL`` is the floating-point type of every state array (positions, velocities, level-set
-grids, ...). float64 by default; benchmarks decide whether a float32 path is worth it.
+grids, ...): float64 on every backend. ``run.precision = "mixed"`` narrows only the SPH pair
+arithmetic to float32 (:data:`PRECISIONS`): the pair passes' bodies mark what is pair
+arithmetic with :func:`real` and what is a sum with :func:`wide`, identities here, which the
+mixed compilers (:mod:`sphidem.backends.compile`) swap for float32 and float64.
 """
 
 import numpy as np
 from llvmlite import ir
 from numba import types
 from numba.extending import intrinsic
+
+from .backends.compile import plain
 
 REAL = np.float64
 """dtype of the hot arrays."""
@@ -17,6 +22,24 @@ INDEX = np.int64
 
 FASTMATH = {"nsz", "arcp", "contract", "afn", "reassoc"}
 """Restricted fastmath set: no ``nnan``/``ninf``, so NaN checks keep working."""
+
+PRECISIONS = ("float64", "mixed")
+"""``run.precision``: "float64", the reference, or "mixed": positions, velocities, densities,
+integration and every sum in float64, each pair's terms in float32 from the float64 differences
+r_ab, v_ab (the GPUSPH / DualSPHysics split of what needs the range and what does not)."""
+
+
+@plain
+def real(x):
+    """x in the pair arithmetic's type (float32 under "mixed"; here the identity)."""
+    return x
+
+
+@plain
+def wide(x):
+    """x in the sums' type (float64; the identity here)."""
+    return x
+
 
 JIT = dict(cache=True, fastmath=FASTMATH, nogil=True)
 """Options for scalar and serial kernels (``numba.njit(**JIT)``)."""

@@ -185,3 +185,45 @@ def test_pass_is_the_same_bits_on_any_number_of_threads():
         outs.append((acc, drho, visc, bdrho))
     for a, b_ in zip(*outs):
         np.testing.assert_array_equal(a, b_)
+
+
+def _passes(fluid_pass, boundary_pass):
+    """acc, dρ/dt, visc of the fluid pass and a_b of the boundary pass on the jittered scene."""
+    fx, fv, frho, bx, bv, brho = _scene()
+    h = HDP * DP
+    c0 = sound_speed(20.0, 9.81, 0.06)
+    b = tait_b(c0, RHO0)
+    a_d = wendland_alpha_d(h)
+    grid = CellGrid.covering(np.array([-0.05, -0.05, -0.05]), np.array([0.15, 0.13, 0.15]), 2 * h)
+    f_start, f_order = build_cell_list(fx, grid)
+    b_start, b_order = build_cell_list(bx, grid)
+    pf, pb = np.empty(len(fx)), np.empty(len(bx))
+    inter.pressure_parallel(frho, RHO0, b, -math.inf, pf)
+    inter.pressure_parallel(brho, RHO0, b, -math.inf, pb)
+    fcol = pack_columns(fx, fv, frho, pf, f_order)
+    bcol = pack_columns(bx, bv, brho, pb, b_order)
+    n, m = len(fx), len(bx)
+    acc, drho, visc, bacc = np.empty((n, 3)), np.empty(n), np.empty(n), np.zeros((m, 3))
+    mass = RHO0 * DP ** 3
+    layout, bsum = ChunkBuffers().layout(fcol, grid, b_start, True)
+    fluid_pass(layout, bsum, fcol, f_order, mass, bcol, np.ones(m), -math.inf, mass, grid.origin, grid.inv_cell,
+               grid.dims, f_start, b_start, h, a_d, 0.01 * h * h, ALPHA, c0, NU, DELTA, RHO0, b, *G, acc, drho, visc)
+    boundary_pass(np.arange(m), bx, bv, brho, pb, np.ones(m), -math.inf, fcol, mass, grid.origin, grid.inv_cell,
+                  grid.dims, f_start, h, a_d, 0.01 * h * h, ALPHA, c0, NU, bacc)
+    return acc, drho, visc, bacc
+
+
+def test_mixed_precision_passes_are_float32_pairs_summed_in_float64():
+    """run.precision = "mixed" against float64 on the same particles.
+
+    Each pair term is formed in float32 from the float64 differences r_ab, v_ab, ρ_b − ρ_a: a
+    relative error of a few u = 2⁻²⁴ ≈ 6e-8 per term; the float64 sums add nothing, and the
+    errors of ~250 terms of random sign grow as √250 ≈ 16 times one term's. Tolerance 2e-6 of
+    the largest value (≈ 30 u; measured 1.5-2.5 u on this scene); below 1e-9 would mean the
+    mixed loops ran in float64."""
+    ref = _passes(inter.fluid_pass_parallel, bnd.boundary_pass_parallel)
+    mixed = _passes(inter.fluid_pass_mixed, bnd.boundary_pass_mixed)
+    for name, r, x in zip(("acc", "drho", "visc", "bacc"), ref, mixed):
+        scale = np.abs(r - G).max() if name == "acc" else np.abs(r).max()
+        err = np.abs(x - r).max() / scale
+        assert 1e-9 < err < 2e-6, (name, err)

@@ -68,3 +68,16 @@ def coupled_system_class(name: str):
     from ..coupling import CoupledSystem
 
     return CoupledSystem
+
+
+def dem_backend(name: str):
+    """(DemSolver class, state converter) of backend ``name``: the CUDA solver steps a state whose
+    contact springs live on the device (:class:`~sphidem.backends.cuda.dem.CudaDemState`)."""
+    if name == "cuda":
+        require(name)
+        from .cuda.dem import CudaDemSolver, CudaDemState
+
+        return CudaDemSolver, CudaDemState.of
+    from ..dem.solver import DemSolver
+
+    return DemSolver, lambda state: state

@@ -12,10 +12,20 @@ name, and each backend gets a call graph of its own compiled functions (the fbpi
 
 A plain function's globals are read when it is compiled: what it calls must be defined (or
 imported) above it in its module.
+
+**Precision variants.** A compiler made with ``literal=np.float32`` compiles each plain function
+from its source with every float literal ``c`` written ``literal(c)``: numba types a bare
+literal as float64, and float32·float64 is float64, so without this one ``0.5 * q`` would
+widen a whole float32 chain. The names :func:`sphidem.precision.real` and
+:func:`~sphidem.precision.wide` (identities by default) are swapped for the narrow and wide types,
+so that a body can say which of its values are pair arithmetic and which are sums.
 """
 
 from __future__ import annotations
 
+import ast
+import inspect
+import textwrap
 import types
 
 PLAIN_TAG = "_sphidem_plain"
@@ -27,7 +37,9 @@ def plain(fn=None, *, options="scalar"):
     """Mark ``fn`` as a plain function, to be compiled per backend (returns ``fn`` unchanged).
 
     ``options``: the CPU option set, "pairs" (the SPH pair loops and what they inline: NumPy's
-    error model, :data:`sphidem.precision.JIT_PAIRS`) or "scalar" (:data:`~sphidem.precision.JIT`).
+    error model, :data:`sphidem.precision.JIT_PAIRS`), "pairs-parallel" (their ``prange``
+    loops, CPU only), "strict" (IEEE arithmetic, no fastmath: :data:`~sphidem.precision.JIT_STRICT`),
+    "kernel" (a CUDA kernel, GPU only) or "scalar" (:data:`~sphidem.precision.JIT`).
     """
     def mark(f):
         setattr(f, PLAIN_TAG, options)
@@ -50,10 +62,11 @@ class Compiler:
     compiler (``compiler(fn)`` returns the same object every time).
     """
 
-    def __init__(self, name, jit, swaps=None):
+    def __init__(self, name, jit, swaps=None, literal=None):
         self.name = name
         self.jit = jit
         self.swaps = dict(swaps or {})
+        self.literal = literal
         self._done = {}
 
     def __call__(self, fn):
@@ -63,8 +76,11 @@ class Compiler:
         if not is_plain(fn):
             raise TypeError(f"{fn!r} is not marked as a plain function")
         ns = dict(fn.__globals__)
-        twin = types.FunctionType(fn.__code__, ns, fn.__name__, fn.__defaults__, fn.__closure__)
-        twin.__qualname__ = fn.__qualname__
+        code = fn.__code__ if self.literal is None else _literals_cast(fn, ns, self.literal)
+        twin = types.FunctionType(code, ns, fn.__name__, fn.__defaults__, fn.__closure__)
+        # numba's cache keys a function by module, qualified name and bytecode, not by its
+        # globals: a variant with other callees must not share the original's entries
+        twin.__qualname__ = fn.__qualname__ if self.literal is None else f"{fn.__qualname__}_{self.name}"
         twin.__module__ = fn.__module__
         twin.__doc__ = fn.__doc__
         # the backends' decorators compile on the first call, so the twin's globals can be
@@ -78,6 +94,29 @@ class Compiler:
             elif is_plain(ns.get(name)):
                 ns[name] = self(ns[name])
         return compiled
+
+
+LITERAL_CAST = "_sphidem_literal"
+"""Global name the float literals of a precision variant are wrapped in."""
+
+
+class _CastFloats(ast.NodeTransformer):
+    def visit_Constant(self, node):
+        if type(node.value) is float:
+            return ast.copy_location(ast.Call(ast.Name(LITERAL_CAST, ast.Load()), [node], []), node)
+        return node
+
+
+def _literals_cast(fn, ns, cast):
+    """The code of ``fn`` recompiled from its source with each float literal c as cast(c)."""
+    tree = ast.parse(textwrap.dedent(inspect.getsource(fn)))
+    tree.body[0].decorator_list = []
+    tree = ast.fix_missing_locations(_CastFloats().visit(tree))
+    ast.increment_lineno(tree, fn.__code__.co_firstlineno - 1)
+    ns[LITERAL_CAST] = cast
+    scratch = dict(ns)
+    exec(compile(tree, fn.__code__.co_filename, "exec"), scratch)
+    return scratch[fn.__name__].__code__
 
 
 def _global_names(code):

@@ -42,8 +42,11 @@ class OutputSection(Section):
 
 class RunSection(Section):
     backend: Literal["cpu", "cuda"] = Field("cpu", description="where the solver runs: \"cpu\" (numba threads) or "
-                                           "\"cuda\" (an NVIDIA GPU through numba-cuda, `pip install sphidem[cuda]`; "
-                                           "fluid-only cases so far); `sphidem run --backend` overrides")
+                                           "\"cuda\" (an NVIDIA GPU through numba-cuda, `pip install sphidem[cuda]`: "
+                                           "fluid, grains and coupling); `sphidem run --backend` overrides")
+    precision: Literal["float64", "mixed"] = Field("float64", description="\"float64\" (the reference) or \"mixed\": "
+                                                  "float32 arithmetic in each SPH pair term, float64 positions, integration "
+                                                  "and sums (docs/backends.md)")
     checkpoint_minutes: float = Field(10.0, gt=0, description="wall-clock minutes between checkpoints")
     parallel: bool = Field(True, description="threaded kernels (False: one thread; the same results bitwise)")
     threads: int = Field(0, ge=0, description="threads of the parallel kernels (0: SPHIDEM_THREADS if set, else "

@@ -81,7 +81,6 @@ class CoupledSystem:
         self.n_grain_particles = n
         self.load_force = np.zeros((model.n_grains, 3), REAL)
         self.load_torque = np.zeros((model.n_grains, 3), REAL)
-        self._saved = None
         self.ghost_in_solid = ghost_in_solid if fluid.params.boundary == "mdbc" else "mirror"
         self.tank_size, self.open_top = tank_size, open_top
         walls = np.nonzero(fluid.bound.body < 0)[0]
@@ -89,8 +88,6 @@ class CoupledSystem:
         self.wall_ghost = fluid.bound.ghost[walls].copy()
         self.covered = np.zeros(len(fluid.bound), bool)
         self.place_particles()
-        fluid._bound_list = None
-        fluid.boundary_update = self._boundary_update
 
     # ------------------------------------------------------------------ grains → fluid
     def place_particles(self) -> None:
@@ -106,6 +103,7 @@ class CoupledSystem:
             self.covered = covered_ghosts(b.ghost, b.body, s.x, rot, model.shapes, model.grain_shape,
                                           model.grain_radius, self.tank_size, self.open_top)
             b.ghost[self.covered] = b.x[self.covered]
+        self.fluid.boundary_moved()
 
     # ------------------------------------------------------------------ fluid → grains
     def fluid_loads(self):
@@ -117,37 +115,26 @@ class CoupledSystem:
         if dt <= 0.0:
             return
         n_sub = max(1, int(math.ceil(dt / self.dem.dt - 1e-9)))
-        h = dt / n_sub
-        for _ in range(n_sub):
-            self.dem.step(self.state, h, self.load_force, self.load_torque)
-
-    def _restore(self, saved) -> None:
-        for k in saved.ARRAYS:
-            setattr(self.state, k, getattr(saved, k).copy())
-        self.state.t, self.state.step = saved.t, saved.step
-
-    def _boundary_update(self, system, stage, dt):
-        if stage == "predictor":
-            self.place_particles()
-            return
-        # corrector: loads from the predictor forces (state n), grains to n + ½
-        self.load_force, self.load_torque = self.fluid_loads()
-        self._saved = self.state.copy()
-        self.advance_grains(0.5 * dt)
-        self.place_particles()
+        self.dem.advance(self.state, dt / n_sub, n_sub, self.load_force, self.load_torque)
 
     def step(self) -> float:
-        """One coupled step; returns dt (s)."""
-        dt = self.fluid.step()
-        self.load_force, self.load_torque = self.fluid_loads()
-        if self._saved is not None:
-            self._restore(self._saved)
-            self._saved = None
-        self.advance_grains(dt)
-        if self.fluid.params.impermeable:
-            self.impermeable_solids()
+        """One coupled step (the module's steps 1-5); returns dt (s)."""
+        f = self.fluid
+        f.begin_step()
+        self.place_particles()  # the grains at n (as left by the last step, or set since)
+        dt = f.predictor()
+        self.load_force, self.load_torque = self.fluid_loads()  # 1: forces at n
+        at_n = self.state.copy()
+        self.advance_grains(0.5 * dt)  # 2: grains to n + ½
         self.place_particles()
-        self.fluid._bound_list = None
+        f.corrector(dt)
+        self.load_force, self.load_torque = self.fluid_loads()  # 3: forces at n + ½
+        self.state.restore(at_n)
+        self.advance_grains(dt)  # 4: grains from n to n + 1
+        f.end_step(dt)
+        if f.params.impermeable:
+            self.impermeable_solids()  # 5
+        self.place_particles()
         return dt
 
     def impermeable_solids(self) -> bool:

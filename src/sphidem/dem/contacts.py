@@ -33,13 +33,16 @@ import math
 import numba
 import numpy as np
 
-from ..backends.cpu.laws import contact_dashpot, node_force, phi_grad_flat
+from ..backends.compile import plain
+from ..backends.cpu.compiler import cpu
+from ..physics.contact import contact_dashpot, node_force
+from ..physics.levelset import phi_grad_flat
 from ..precision import JIT, JIT_PARALLEL
 from .restitution import zeta_at
 
 
-@numba.njit(**JIT)
-def _node_positions_body(g, x, rot, grain_shape, grain_node_start, node_start, nodes, out):
+@plain
+def node_positions_body(g, x, rot, grain_shape, grain_node_start, node_start, nodes, out):
         s = grain_shape[g]
         first = node_start[s]
         base = grain_node_start[g]
@@ -51,6 +54,9 @@ def _node_positions_body(g, x, rot, grain_shape, grain_node_start, node_start, n
                 out[base + n, a] = x[g, a] + rot[g, a, 0] * bx + rot[g, a, 1] * by + rot[g, a, 2] * bz
 
 
+_node_positions_body = cpu(node_positions_body)
+
+
 @numba.njit(**JIT_PARALLEL)
 def node_positions(x, rot, grain_shape, grain_node_start, node_start, nodes, out):
     """World positions of every grain's nodes: p = x_g + R_g·node."""
@@ -58,13 +64,13 @@ def node_positions(x, rot, grain_shape, grain_node_start, node_start, nodes, out
         _node_positions_body(g, x, rot, grain_shape, grain_node_start, node_start, nodes, out)
 
 
-@numba.njit(**JIT)
-def _node_k(kn, area, per_area):
+@plain
+def node_k(kn, area, per_area):
     return kn * area if per_area else kn
 
 
-@numba.njit(**JIT)
-def _test_direction(a, b, x, rot, radius, grain_shape, grain_node_start, node_start, node_area,
+@plain
+def overlap_sums(a, b, x, rot, radius, grain_shape, grain_node_start, node_start, node_area,
                     node_world, phi_flat, phi_start, phi_dims, phi_origin, phi_inv_h,
                     slot0, tmp_delta, tmp_n, hist_ft, kn_half, per_area, sign):
     """Overlaps of the nodes of grain b in the level set of grain a (slots from ``slot0``).
@@ -104,7 +110,7 @@ def _test_direction(a, b, x, rot, radius, grain_shape, grain_node_start, node_st
                         tmp_n[slot, c] = -(rot[a, c, 0] * gx + rot[a, c, 1] * gy + rot[a, c, 2] * gz) / gl
         tmp_delta[slot] = delta
         if delta > 0.0:
-            k = _node_k(kn_half, node_area[first + n], per_area)
+            k = node_k(kn_half, node_area[first + n], per_area)
             k_sum += k
             kd_sum += k * delta
             count += 1
@@ -122,8 +128,8 @@ def _test_direction(a, b, x, rot, radius, grain_shape, grain_node_start, node_st
     return k_sum, kd_sum, count, dmax, cx, cy, cz, mx, my, mz
 
 
-@numba.njit(**JIT)
-def _velocity_at(g, x, v, omega, px, py, pz):
+@plain
+def velocity_at(g, x, v, omega, px, py, pz):
     """Velocity of grain g's material point at (px, py, pz): v + ω × r."""
     r0, r1, r2 = px - x[g, 0], py - x[g, 1], pz - x[g, 2]
     return (v[g, 0] + omega[g, 1] * r2 - omega[g, 2] * r1,
@@ -131,8 +137,8 @@ def _velocity_at(g, x, v, omega, px, py, pz):
             v[g, 2] + omega[g, 0] * r1 - omega[g, 1] * r0)
 
 
-@numba.njit(**JIT)
-def _apply_direction(a, b, x, v, omega, grain_shape, grain_node_start, node_start, node_area, node_world,
+@plain
+def spring_sums(a, b, x, v, omega, grain_shape, grain_node_start, node_start, node_area, node_world,
                      slot0, tmp_delta, tmp_n, hist_ft, kn_half, kt_half, per_area, mu, dt):
     """Spring forces of the nodes of b found in a: (force on b (3), torque on b (3), torque on a (3))."""
     f0 = f1 = f2 = tb0 = tb1 = tb2 = ta0 = ta1 = ta2 = 0.0
@@ -147,14 +153,14 @@ def _apply_direction(a, b, x, v, omega, grain_shape, grain_node_start, node_star
         p0 = node_world[base + n, 0]
         p1 = node_world[base + n, 1]
         p2 = node_world[base + n, 2]
-        vb = _velocity_at(b, x, v, omega, p0, p1, p2)
-        va = _velocity_at(a, x, v, omega, p0, p1, p2)
+        vb = velocity_at(b, x, v, omega, p0, p1, p2)
+        va = velocity_at(a, x, v, omega, p0, p1, p2)
         # relative velocity of b with respect to a at the node (eq 6)
         fx, fy, fz, tx, ty, tz, fn = node_force(delta, tmp_n[slot, 0], tmp_n[slot, 1], tmp_n[slot, 2],
                                                 vb[0] - va[0], vb[1] - va[1], vb[2] - va[2],
                                                 hist_ft[slot, 0], hist_ft[slot, 1], hist_ft[slot, 2],
-                                                _node_k(kn_half, area, per_area), 0.0,
-                                                _node_k(kt_half, area, per_area), mu, dt)
+                                                node_k(kn_half, area, per_area), 0.0,
+                                                node_k(kt_half, area, per_area), mu, dt)
         hist_ft[slot, 0] = tx
         hist_ft[slot, 1] = ty
         hist_ft[slot, 2] = tz
@@ -172,8 +178,8 @@ def _apply_direction(a, b, x, v, omega, grain_shape, grain_node_start, node_star
     return f0, f1, f2, tb0, tb1, tb2, ta0, ta1, ta2
 
 
-@numba.njit(**JIT)
-def _pair_body(p, pairs, hist_start, x, v, omega, rot, mass, radius, grain_shape, grain_node_start,
+@plain
+def pair_body(p, pairs, hist_start, x, v, omega, rot, mass, radius, grain_shape, grain_node_start,
                node_start, node_area, node_world, phi_flat, phi_start, phi_dims, phi_origin, phi_inv_h,
                tmp_delta, tmp_n, hist_ft, kn, kt, per_area, zeta_table, mu, dt,
                out_force_j, out_torque_i, out_torque_j, out_max_overlap, out_nodes):
@@ -184,10 +190,10 @@ def _pair_body(p, pairs, hist_start, x, v, omega, rot, mass, radius, grain_shape
     nj = grain_node_start[j + 1] - grain_node_start[j]
     slot_a = hist_start[p]  # nodes of j in the field of i (normals: force on j)
     slot_b = hist_start[p] + nj  # nodes of i in the field of j (normals: force on i, flipped)
-    sa = _test_direction(i, j, x, rot, radius, grain_shape, grain_node_start, node_start, node_area,
+    sa = overlap_sums(i, j, x, rot, radius, grain_shape, grain_node_start, node_start, node_area,
                          node_world, phi_flat, phi_start, phi_dims, phi_origin, phi_inv_h,
                          slot_a, tmp_delta, tmp_n, hist_ft, kn_half, per_area, 1.0)
-    sb = _test_direction(j, i, x, rot, radius, grain_shape, grain_node_start, node_start, node_area,
+    sb = overlap_sums(j, i, x, rot, radius, grain_shape, grain_node_start, node_start, node_area,
                          node_world, phi_flat, phi_start, phi_dims, phi_origin, phi_inv_h,
                          slot_b, tmp_delta, tmp_n, hist_ft, kn_half, per_area, -1.0)
     for c in range(3):
@@ -199,9 +205,9 @@ def _pair_body(p, pairs, hist_start, x, v, omega, rot, mass, radius, grain_shape
     k_contact = sa[0] + sb[0]
     if k_contact <= 0.0:
         return
-    fa = _apply_direction(i, j, x, v, omega, grain_shape, grain_node_start, node_start, node_area, node_world,
+    fa = spring_sums(i, j, x, v, omega, grain_shape, grain_node_start, node_start, node_area, node_world,
                           slot_a, tmp_delta, tmp_n, hist_ft, kn_half, kt_half, per_area, mu, dt)
-    fb = _apply_direction(j, i, x, v, omega, grain_shape, grain_node_start, node_start, node_area, node_world,
+    fb = spring_sums(j, i, x, v, omega, grain_shape, grain_node_start, node_start, node_area, node_world,
                           slot_b, tmp_delta, tmp_n, hist_ft, kn_half, kt_half, per_area, mu, dt)
     # fa: force on j, torque on j, torque on i;  fb: force on i, torque on i, torque on j
     fx = fa[0] - fb[0]
@@ -221,8 +227,8 @@ def _pair_body(p, pairs, hist_start, x, v, omega, rot, mass, radius, grain_shape
         mz /= ml
         m_eff = mass[i] * mass[j] / (mass[i] + mass[j])
         zeta = zeta_at(zeta_table, k_contact * out_max_overlap[p] / (sa[1] + sb[1]))
-        vj = _velocity_at(j, x, v, omega, cx, cy, cz)
-        vi = _velocity_at(i, x, v, omega, cx, cy, cz)
+        vj = velocity_at(j, x, v, omega, cx, cy, cz)
+        vi = velocity_at(i, x, v, omega, cx, cy, cz)
         vn = (vj[0] - vi[0]) * mx + (vj[1] - vi[1]) * my + (vj[2] - vi[2]) * mz
         fd = -contact_dashpot(zeta, m_eff, k_contact) * vn
         dx, dy, dz = fd * mx, fd * my, fd * mz
@@ -248,6 +254,9 @@ def _pair_body(p, pairs, hist_start, x, v, omega, rot, mass, radius, grain_shape
     out_torque_i[p, 2] = tiz
 
 
+_pair_body = cpu(pair_body)
+
+
 @numba.njit(**JIT_PARALLEL)
 def pair_forces(pairs, hist_start, x, v, omega, rot, mass, radius, grain_shape, grain_node_start,
                 node_start, node_area, node_world, phi_flat, phi_start, phi_dims, phi_origin, phi_inv_h,
@@ -261,8 +270,8 @@ def pair_forces(pairs, hist_start, x, v, omega, rot, mass, radius, grain_shape, 
                    out_force_j, out_torque_i, out_torque_j, out_max_overlap, out_nodes)
 
 
-@numba.njit(**JIT)
-def _wall_body(g, x, v, omega, mass, grain_shape, grain_node_start, node_start, node_area, node_world,
+@plain
+def wall_body(g, x, v, omega, mass, grain_shape, grain_node_start, node_start, node_area, node_world,
                wall_point, wall_normal, wall_ft, kn, kt, per_area, zeta_table, mu, dt, fixed,
                out_force, out_torque, out_max_overlap):
     for c in range(3):
@@ -284,18 +293,18 @@ def _wall_body(g, x, v, omega, mass, grain_shape, grain_node_start, node_start, 
             d = (p0 - wall_point[w, 0]) * wx + (p1 - wall_point[w, 1]) * wy + (p2 - wall_point[w, 2]) * wz
             if d < 0.0:
                 area = node_area[first + n]
-                k_node = _node_k(kn, area, per_area)
+                k_node = node_k(kn, area, per_area)
                 k_contact += k_node
                 kd -= k_node * d
                 dmax = max(dmax, -d)
                 cx += k_node * p0
                 cy += k_node * p1
                 cz += k_node * p2
-                vel = _velocity_at(g, x, v, omega, p0, p1, p2)
+                vel = velocity_at(g, x, v, omega, p0, p1, p2)
                 fx, fy, fz, tx, ty, tz, fn = node_force(-d, wx, wy, wz, vel[0], vel[1], vel[2],
                                                         wall_ft[base + n, w, 0], wall_ft[base + n, w, 1],
                                                         wall_ft[base + n, w, 2], k_node, 0.0,
-                                                        _node_k(kt, area, per_area), mu, dt)
+                                                        node_k(kt, area, per_area), mu, dt)
                 wall_ft[base + n, w, 0] = tx
                 wall_ft[base + n, w, 1] = ty
                 wall_ft[base + n, w, 2] = tz
@@ -318,7 +327,7 @@ def _wall_body(g, x, v, omega, mass, grain_shape, grain_node_start, node_start, 
         cy /= k_contact
         cz /= k_contact
         zeta = zeta_at(zeta_table, k_contact * dmax / kd)
-        vel = _velocity_at(g, x, v, omega, cx, cy, cz)
+        vel = velocity_at(g, x, v, omega, cx, cy, cz)
         fd = -contact_dashpot(zeta, mass[g], k_contact) * (vel[0] * wx + vel[1] * wy + vel[2] * wz)
         dx, dy, dz = fd * wx, fd * wy, fd * wz
         r0, r1, r2 = cx - x[g, 0], cy - x[g, 1], cz - x[g, 2]
@@ -328,6 +337,9 @@ def _wall_body(g, x, v, omega, mass, grain_shape, grain_node_start, node_start, 
         out_torque[g, 0] += r1 * dz - r2 * dy
         out_torque[g, 1] += r2 * dx - r0 * dz
         out_torque[g, 2] += r0 * dy - r1 * dx
+
+
+_wall_body = cpu(wall_body)
 
 
 @numba.njit(**JIT_PARALLEL)
@@ -341,8 +353,8 @@ def wall_forces(x, v, omega, mass, grain_shape, grain_node_start, node_start, no
                    out_force, out_torque, out_max_overlap)
 
 
-@numba.njit(**JIT)
-def _gather_body(g, pairs, by_i_start, by_j_start, by_j, pair_force_j, pair_torque_i, pair_torque_j,
+@plain
+def gather_body(g, pairs, by_i_start, by_j_start, by_j, pair_force_j, pair_torque_i, pair_torque_j,
            wall_force, wall_torque, out_force, out_torque):
         fx = wall_force[g, 0]
         fy = wall_force[g, 1]
@@ -371,6 +383,9 @@ def _gather_body(g, pairs, by_i_start, by_j_start, by_j, pair_force_j, pair_torq
         out_torque[g, 0] = tx
         out_torque[g, 1] = ty
         out_torque[g, 2] = tz
+
+
+_gather_body = cpu(gather_body)
 
 
 @numba.njit(**JIT_PARALLEL)

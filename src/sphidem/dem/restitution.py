@@ -21,6 +21,7 @@ import math
 import numba
 import numpy as np
 
+from ..backends.compile import plain
 from ..precision import JIT
 from ..backends.cpu.laws import damping_ratio
 
@@ -81,7 +82,7 @@ def zeta_table(e: float) -> np.ndarray:
     return out
 
 
-@numba.njit(**JIT)
+@plain
 def zeta_at(table, p):
     """Linear interpolation of ζ in the contact exponent p (clamped to the table)."""
     p0 = 1.0

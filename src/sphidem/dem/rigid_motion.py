@@ -24,10 +24,12 @@ import math
 import numba
 import numpy as np
 
-from ..precision import JIT, JIT_PARALLEL
+from ..backends.compile import plain
+from ..backends.cpu.compiler import cpu
+from ..precision import JIT_PARALLEL
 
 
-@numba.njit(**JIT)
+@plain
 def quat_to_matrix(w, x, y, z):
     """Rotation matrix (body→world) of the unit quaternion (w, x, y, z), as 9 scalars row-major."""
     return (1.0 - 2.0 * (y * y + z * z), 2.0 * (x * y - w * z), 2.0 * (x * z + w * y),
@@ -35,8 +37,8 @@ def quat_to_matrix(w, x, y, z):
             2.0 * (x * z - w * y), 2.0 * (y * z + w * x), 1.0 - 2.0 * (x * x + y * y))
 
 
-@numba.njit(**JIT)
-def _rotate_about_body_axis(q, axis, angle):
+@plain
+def rotate_about_body_axis(q, axis, angle):
     """q ← q ⊗ (cos(θ/2), sin(θ/2) e_axis): rotation about the body's own axis."""
     c = math.cos(0.5 * angle)
     s = math.sin(0.5 * angle)
@@ -49,31 +51,33 @@ def _rotate_about_body_axis(q, axis, angle):
         q[0], q[1], q[2], q[3] = c * w - s * z, c * x + s * y, c * y - s * x, c * z + s * w
 
 
-@numba.njit(**JIT)
-def _body_momentum(q, lx, ly, lz):
+@plain
+def body_momentum(q, lx, ly, lz):
     r = quat_to_matrix(q[0], q[1], q[2], q[3])
     return (r[0] * lx + r[3] * ly + r[6] * lz,
             r[1] * lx + r[4] * ly + r[7] * lz,
             r[2] * lx + r[5] * ly + r[8] * lz)
 
 
-@numba.njit(**JIT)
+@plain
 def free_rotation(q, lx, ly, lz, i1, i2, i3, dt):
     """Advance q (in place) by Δt of torque-free motion at world angular momentum L."""
     inertia = (i1, i2, i3)
-    for axis, frac in ((0, 0.5), (1, 0.5), (2, 1.0), (1, 0.5), (0, 0.5)):
-        lb = _body_momentum(q, lx, ly, lz)
-        _rotate_about_body_axis(q, axis, lb[axis] / inertia[axis] * frac * dt)
+    for k in range(5):  # axes 1, 2, 3, 2, 1 for Δt/2, Δt/2, Δt, Δt/2, Δt/2
+        axis = 2 - abs(2 - k)
+        frac = 1.0 if k == 2 else 0.5
+        lb = body_momentum(q, lx, ly, lz)
+        rotate_about_body_axis(q, axis, lb[axis] / inertia[axis] * frac * dt)
     norm = math.sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3])
     for a in range(4):
         q[a] /= norm
 
 
-@numba.njit(**JIT)
+@plain
 def angular_velocity(q, lx, ly, lz, i1, i2, i3):
     """ω (world) = R I⁻¹ Rᵀ L."""
     r = quat_to_matrix(q[0], q[1], q[2], q[3])
-    bx, by, bz = _body_momentum(q, lx, ly, lz)
+    bx, by, bz = body_momentum(q, lx, ly, lz)
     bx /= i1
     by /= i2
     bz /= i3
@@ -82,8 +86,8 @@ def angular_velocity(q, lx, ly, lz, i1, i2, i3):
             r[6] * bx + r[7] * by + r[8] * bz)
 
 
-@numba.njit(**JIT)
-def _integrate_body(g, x, v, q, L, omega, force, torque, mass, inertia, fixed, dt):
+@plain
+def integrate_body(g, x, v, q, L, omega, force, torque, mass, inertia, fixed, dt):
         if fixed[g]:
             return
         inv_m = 1.0 / mass[g]
@@ -98,6 +102,19 @@ def _integrate_body(g, x, v, q, L, omega, force, torque, mass, inertia, fixed, d
         omega[g, 2] = wz
 
 
+@plain
+def rotation_body(g, q, rot):
+    """``rot[g]``: the body→world matrix of grain g's quaternion."""
+    r = quat_to_matrix(q[g, 0], q[g, 1], q[g, 2], q[g, 3])
+    for a in range(3):
+        for b in range(3):
+            rot[g, a, b] = r[3 * a + b]
+
+
+_integrate_body = cpu(integrate_body)
+_angular_velocity = cpu(angular_velocity)
+
+
 @numba.njit(**JIT_PARALLEL)
 def integrate(x, v, q, L, omega, force, torque, mass, inertia, fixed, dt):
     """One step for every grain (arrays (G, 3), q (G, 4)); ``fixed`` grains do not move."""
@@ -109,7 +126,7 @@ def integrate(x, v, q, L, omega, force, torque, mass, inertia, fixed, dt):
 def update_omega(q, L, inertia, omega):
     """ω from q and L for every grain."""
     for g in numba.prange(q.shape[0]):
-        wx, wy, wz = angular_velocity(q[g], L[g, 0], L[g, 1], L[g, 2], inertia[g, 0], inertia[g, 1], inertia[g, 2])
+        wx, wy, wz = _angular_velocity(q[g], L[g, 0], L[g, 1], L[g, 2], inertia[g, 0], inertia[g, 1], inertia[g, 2])
         omega[g, 0] = wx
         omega[g, 1] = wy
         omega[g, 2] = wz

@@ -13,7 +13,7 @@ import numpy as np
 
 from ..precision import REAL
 from ..threads import threads_for
-from . import broad_phase, contacts
+from . import broad_phase, contacts, damping
 from .restitution import zeta_table
 from .model import DemModel
 from .rigid_motion import angular_momentum, integrate, rotation_matrices, update_omega
@@ -49,6 +49,12 @@ class DemState:
 
     def copy(self) -> "DemState":
         return DemState(**{k: getattr(self, k).copy() for k in self.ARRAYS}, t=self.t, step=self.step)
+
+    def restore(self, other: "DemState") -> None:
+        """Become a copy of ``other`` (a state saved with :meth:`copy`)."""
+        for k in self.ARRAYS:
+            setattr(self, k, getattr(other, k).copy())
+        self.t, self.step = other.t, other.step
 
 
 def initial_state(model: DemModel, x, q=None, v=None, omega=None) -> DemState:
@@ -112,6 +118,7 @@ class DemSolver:
         self.wall_force = np.zeros((g, 3), REAL)
         self.wall_torque = np.zeros((g, 3), REAL)
         self.wall_overlap = np.zeros(g, REAL)
+        self._zeros = np.zeros((g, 3), REAL)
         self.report = StepReport()
 
     def step(self, state: DemState, dt: float | None = None, external_force=None, external_torque=None) -> DemState:
@@ -155,12 +162,7 @@ class DemSolver:
         self._gather(pairs, by_i, by_j_start, by_j, pf, pti, ptj, self.wall_force, self.wall_torque,
                         self.force, self.torque)
         self.pair_overlap = pover
-        self.force += m.grain_mass[:, None] * self.gravity
-        if external_force is not None:
-            self.force += external_force
-        if external_torque is not None:
-            self.torque += external_torque
-        self._numerical_damping(state)
+        self._loads(state, external_force, external_torque)
         self._integrate(state.x, state.v, state.q, state.L, state.omega, self.force, self.torque, m.grain_mass,
                   m.grain_inertia, m.grain_fixed, dt)
         state.pairs, state.hist_start, state.hist_ft = pairs, hist_start, hist_ft
@@ -178,18 +180,25 @@ class DemSolver:
         self.step(probe, dt=0.0)
         return probe.pairs, self.pair_overlap.copy(), self.wall_overlap.copy()
 
-    def _numerical_damping(self, state: DemState) -> None:
+    def _loads(self, state: DemState, external_force, external_torque) -> None:
+        """Gravity, the external loads and the numerical damping added to the contacts' (:mod:`.damping`)."""
+        m = self.model
+        ext_f = self._zeros if external_force is None else np.ascontiguousarray(external_force, REAL)
+        ext_t = self._zeros if external_torque is None else np.ascontiguousarray(external_torque, REAL)
+        damping.grain_loads(m.grain_mass, self.gravity, ext_f, ext_t, state.v, state.omega, state.L,
+                            *self.damping_now(), self.force, self.torque)
+
+    def damping_now(self):
+        """(mode, coefficient) of the numerical damping now (the settling changes it during a run)."""
         p = self.model.params
-        c = p.damping_coefficient
-        if p.damping == "none" or c == 0.0:
-            return
-        if p.damping == "local":
-            # Cundall: each component reduced by α|F| against the velocity
-            self.force -= c * np.abs(self.force) * np.sign(state.v)
-            self.torque -= c * np.abs(self.torque) * np.sign(state.omega)
-        elif p.damping == "viscous":
-            self.force -= c * self.model.grain_mass[:, None] * state.v
-            self.torque -= c * state.L
+        c = float(p.damping_coefficient)
+        return (damping.DAMPING_CODES[p.damping] if c != 0.0 else 0), c
+
+    def advance(self, state: DemState, dt: float, n_sub: int, external_force=None, external_torque=None) -> DemState:
+        """``n_sub`` steps of ``dt`` with the external loads held (the coupling's sub-steps)."""
+        for _ in range(n_sub):
+            self.step(state, dt, external_force, external_torque)
+        return state
 
     def kinetic_energy(self, state: DemState) -> float:
         """J: Σ ½ m v² + ½ ω·L."""

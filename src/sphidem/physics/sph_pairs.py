@@ -65,7 +65,9 @@ def hydrostatic_density_series(u, rho0):
 
 
 @plain(options="pairs")
-def diffusion_pair(rho_a, rho_b, rho_h, fr, r2, inv_e, vol_b):
+def diffusion_pair(d_rho, rho_h, fr, r2, inv_e, vol_b):
     """[(ρ_b − ρ_a) − ρ^H_ab] (−r_ab·∇_aW_ab)/(r² + η²) · m_b/ρ_b of eq. 8 (kg/m³/s², times
-    2δ h c0 it is the pair's Fourtakas diffusion); ``rho_h`` = ρ^H_ab, ``inv_e`` = 1/(r² + η²)."""
-    return ((rho_b - rho_a) - rho_h) * (-fr * r2) * inv_e * vol_b
+    2δ h c0 it is the pair's Fourtakas diffusion); ``d_rho`` = ρ_b − ρ_a (formed where the
+    densities are held: in float32 the difference of two densities near 1000 kg/m³ would keep
+    only four digits), ``rho_h`` = ρ^H_ab, ``inv_e`` = 1/(r² + η²)."""
+    return (d_rho - rho_h) * (-fr * r2) * inv_e * vol_b

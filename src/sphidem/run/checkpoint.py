@@ -82,4 +82,4 @@ def restore_fluid(fluid, extra: dict) -> None:
     fluid.penetration = {k: float(extra.get(f"f_penetration_{k}", 0.0)) for k in fluid.penetration}
     dt_first = float(extra["f_dt_first"])
     fluid._dt_first = None if dt_first < 0 else dt_first
-    fluid._bound_list = None
+    fluid.boundary_moved()

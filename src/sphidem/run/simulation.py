@@ -93,8 +93,12 @@ class Run:
         resuming = resuming or resume_state is not None
         self.solver = None
         if self.model is not None:
-            self.solver = DemSolver(scene.model, parallel=parallel if parallel is not None else
-                                    (None if case.run.parallel else False))
+            from ..backends import dem_backend
+
+            solver_class, state_of = dem_backend(case.run.backend)
+            self.solver = solver_class(scene.model, parallel=parallel if parallel is not None else
+                                       (None if case.run.parallel else False))
+            self.state = state_of(self.state)
         self.fluid = scene.fluid
         if self.fluid is not None and parallel is not None:  # --serial reaches the fluid kernels too
             self.fluid.set_parallel(parallel)

@@ -59,11 +59,11 @@ import numpy as np
 from numba import prange
 
 from ..backends.compile import plain
-from ..backends.cpu.compiler import cpu
+from ..backends.cpu.compiler import cpu, cpu_mixed
 from ..physics.kernel import wendland_f_near, wendland_wf_near
 from ..physics.mdbc import linear_extrapolation, solve4
 from ..physics.sph_pairs import continuity_pair, momentum_pair
-from ..precision import INDEX, JIT_PAIRS_PARALLEL, REAL
+from ..precision import INDEX, JIT_PAIRS_PARALLEL, REAL, real, wide
 from .cell_walk import REACH, block_empty, cell_coords, cell_range, row_window
 from .columns import position_columns
 
@@ -297,16 +297,23 @@ def boundary_body(b, bx, bv, brho, bp, bwet, p_wet, fcol, fmass,
     vxb = bv[b, 0]
     vyb = bv[b, 1]
     vzb = bv[b, 2]
-    rhob = brho[b]
+    # real(): pair arithmetic, wide(): sums (see sphidem.precision and the fluid pass)
+    rhob = real(brho[b])
     inv_b = 1.0 / rhob
-    prb = bp[b]
-    wet = bwet[b]
-    r2max = 4.0 * h * h
-    inv_h = 1.0 / h
-    f_coef = -5.0 * a_d / (h * h)
-    ax = 0.0
-    ay = 0.0
-    az = 0.0
+    prb = real(bp[b])
+    wet = real(bwet[b])
+    hr = real(h)
+    mass_f = real(fmass)
+    eta2r = real(eta2)
+    alpha_r = real(alpha)
+    c0_r = real(c0)
+    nu_r = real(nu)
+    r2max = 4.0 * hr * hr
+    inv_h = 1.0 / hr
+    f_coef = real(-5.0 * a_d / (h * h))
+    ax = wide(0.0)
+    ay = wide(0.0)
+    az = wide(0.0)
     cx = min(max(int((xb - origin[0]) * inv_cell), 0), dims[0] - 1)
     cy = min(max(int((yb - origin[1]) * inv_cell), 0), dims[1] - 1)
     cz = min(max(int((zb - origin[2]) * inv_cell), 0), dims[2] - 1)
@@ -323,24 +330,23 @@ def boundary_body(b, bx, bv, brho, bp, bwet, p_wet, fcol, fmass,
             x0, x1 = row_window(xb, yb, zb, cx, yy, zz, origin, inv_cell, dims, r2max)
             lo, hi = cell_range(f_start, base, x0, x1)
             for j in range(lo, hi):
-                dx = xb - fx[j]
-                dy = yb - fy[j]
-                dz = zb - fz[j]
+                dx = real(xb - fx[j])
+                dy = real(yb - fy[j])
+                dz = real(zb - fz[j])
                 r2 = dx * dx + dy * dy + dz * dz
                 fr = wendland_f_near(r2, inv_h, f_coef) if r2 < r2max else 0.0
-                rhoj = frho[j]
-                dvx = vxb - fvx[j]
-                dvy = vyb - fvy[j]
-                dvz = vzb - fvz[j]
+                rhoj = real(frho[j])
+                dvx = real(vxb - fvx[j])
+                dvy = real(vyb - fvy[j])
+                dvz = real(vzb - fvz[j])
                 dot = dvx * dx + dvy * dy + dvz * dz
                 inv_j = 1.0 / rhoj
-                inv_e = 1.0 / (r2 + eta2)
+                inv_e = 1.0 / (r2 + eta2r)
                 inv_sum = 1.0 / (rhob + rhoj)
                 dot_rr2 = dot * inv_e
-                pj = fpr[j]
-                wet_pair = 1.0 if pj > p_wet else wet
-                s, lam = momentum_pair(prb, pj, inv_b, inv_j, wet_pair, dot_rr2, inv_sum, fr, r2, inv_e,
-                                       fmass, h, alpha, c0, nu)
+                wet_pair = 1.0 if fpr[j] > p_wet else wet
+                s, lam = momentum_pair(prb, real(fpr[j]), inv_b, inv_j, wet_pair, dot_rr2, inv_sum, fr, r2,
+                                       inv_e, mass_f, hr, alpha_r, c0_r, nu_r)
                 ax += s * dx
                 ay += s * dy
                 az += s * dz
@@ -353,18 +359,17 @@ def boundary_body(b, bx, bv, brho, bp, bwet, p_wet, fcol, fmass,
     bacc[b, 2] = az
 
 
-_boundary_body = cpu(boundary_body)
-
-
 @plain(options="pairs")
 def dbc_rate_body(b, bx, bv, brho, fcol, fmass, origin, inv_cell, dims, f_start, h, a_d, out):
     """DBC density rate dρ_b/dt = ρ_b Σ_f (m_f/ρ_f) v_bf·∇_bW_bf of boundary particle b, by a
     gather over its fluid neighbours (the CUDA backend's; the CPU takes the same terms from the
     fluid pass, :mod:`sphidem.sph.chunks`)."""
     xb, yb, zb = bx[b, 0], bx[b, 1], bx[b, 2]
-    r2max = 4.0 * h * h
-    f_coef = -5.0 * a_d / (h * h)
-    s = 0.0
+    hr = real(h)
+    mass_f = real(fmass)
+    r2max = 4.0 * hr * hr
+    f_coef = real(-5.0 * a_d / (h * h))
+    s = wide(0.0)
     cx, cy, cz = cell_coords(xb, yb, zb, origin, inv_cell, dims)
     if not block_empty(cx, cy, cz, dims, f_start):
         for zz in range(max(cz - REACH, 0), min(cz + REACH, dims[2] - 1) + 1):
@@ -373,26 +378,32 @@ def dbc_rate_body(b, bx, bv, brho, fcol, fmass, origin, inv_cell, dims, f_start,
                 x0, x1 = row_window(xb, yb, zb, cx, yy, zz, origin, inv_cell, dims, r2max)
                 lo, hi = cell_range(f_start, base, x0, x1)
                 for j in range(lo, hi):
-                    dx = fcol[0, j] - xb
-                    dy = fcol[1, j] - yb
-                    dz = fcol[2, j] - zb
+                    dx = real(fcol[0, j] - xb)
+                    dy = real(fcol[1, j] - yb)
+                    dz = real(fcol[2, j] - zb)
                     r2 = dx * dx + dy * dy + dz * dz
-                    fr = wendland_f_near(r2, 1.0 / h, f_coef) if r2 < r2max else 0.0
-                    dot = (fcol[3, j] - bv[b, 0]) * dx + (fcol[4, j] - bv[b, 1]) * dy + (fcol[5, j] - bv[b, 2]) * dz
-                    s += continuity_pair(fmass / fcol[6, j], dot, fr)
+                    fr = wendland_f_near(r2, 1.0 / hr, f_coef) if r2 < r2max else 0.0
+                    dot = (real(fcol[3, j] - bv[b, 0]) * dx + real(fcol[4, j] - bv[b, 1]) * dy
+                           + real(fcol[5, j] - bv[b, 2]) * dz)
+                    s += continuity_pair(mass_f / real(fcol[6, j]), dot, fr)
     out[b] = brho[b] * s
 
 
-@numba.njit(**JIT_PAIRS_PARALLEL)
-def boundary_pass_parallel(targets, bx, bv, brho, bp, bwet, p_wet, fcol, fmass,
+@plain(options="pairs-parallel")
+def boundary_pass_loop(targets, bx, bv, brho, bp, bwet, p_wet, fcol, fmass,
                            origin, inv_cell, dims, f_start, h, a_d, eta2, alpha, c0, nu, bacc):
     """The acceleration a_b that the fluid neighbours give the boundary particles ``targets``
     (pressure and viscous terms, the reaction of the fluid pass's pairs; the others are left as
     they are). The DBC density rate of every boundary particle comes from the fluid pass
     (:mod:`sphidem.sph.wall_rate`)."""
     for k in prange(targets.shape[0]):
-        _boundary_body(targets[k], bx, bv, brho, bp, bwet, p_wet, fcol, fmass,
+        boundary_body(targets[k], bx, bv, brho, bp, bwet, p_wet, fcol, fmass,
                        origin, inv_cell, dims, f_start, h, a_d, eta2, alpha, c0, nu, bacc)
+
+
+boundary_pass_parallel = cpu(boundary_pass_loop)
+boundary_pass_mixed = cpu_mixed(boundary_pass_loop)
+"""The boundary pass with float32 pair arithmetic (``run.precision = "mixed"``)."""
 
 
 # --------------------------------------------------------------------------------------------

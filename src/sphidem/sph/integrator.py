@@ -8,7 +8,9 @@ Time step (from the forces at n):
   dt = CFL · min( min_a √(h/|a_a|),  h / (max(c0, 10 v_max) + h max_ab v_ab·r_ab/(r²+η²)) ).
 
 The per-particle updates are plain functions (:func:`predictor_body`, :func:`corrector_body` and
-the DBC walls' twins), run here in prange loops and by the CUDA backend as kernels.
+the DBC walls' twins), run here in prange loops (:func:`predictor_update`,
+:func:`corrector_update`) and by the CUDA backend as kernels; the step itself is
+:meth:`sphidem.sph.system.FluidSystem.predictor` and :meth:`~sphidem.sph.system.FluidSystem.corrector`.
 """
 
 import math
@@ -19,7 +21,6 @@ from numba import prange
 from ..backends.compile import plain
 from ..backends.cpu.compiler import cpu
 from ..precision import JIT, JIT_PARALLEL
-from ..threads import threads_for
 
 
 @numba.njit(**JIT)
@@ -92,7 +93,7 @@ _wall_corrector_body = cpu(wall_corrector_body)
 # one parallel region per stage, the fluid's entries and then the DBC walls' (on small cases each
 # region's start costs more than its work)
 @numba.njit(**JIT_PARALLEL)
-def _predictor(x0, v0, rho_n, acc, drho, half, x, v, rho, walls, brho_n, bdrho, rho0, brho):
+def predictor_update(x0, v0, rho_n, acc, drho, half, x, v, rho, walls, brho_n, bdrho, rho0, brho):
     n = x.shape[0]
     m = brho.shape[0] if walls else 0
     for k in prange(n + m):
@@ -103,7 +104,7 @@ def _predictor(x0, v0, rho_n, acc, drho, half, x, v, rho, walls, brho_n, bdrho, 
 
 
 @numba.njit(**JIT_PARALLEL)
-def _corrector(x0, v0, rho_n, acc, drho, dt, x, v, rho, walls, brho_n, bdrho, rho0, brho):
+def corrector_update(x0, v0, rho_n, acc, drho, dt, x, v, rho, walls, brho_n, bdrho, rho0, brho):
     n = x.shape[0]
     m = brho.shape[0] if walls else 0
     for k in prange(n + m):
@@ -111,35 +112,3 @@ def _corrector(x0, v0, rho_n, acc, drho, dt, x, v, rho, walls, brho_n, bdrho, rh
             _corrector_body(k, x0, v0, rho_n, acc, drho, dt, x, v, rho)
         else:
             _wall_corrector_body(k - n, brho_n, bdrho, dt, rho0, brho)
-
-
-def symplectic_step(system):
-    """Advance ``system`` (a :class:`~sphidem.sph.system.FluidSystem`) by one symplectic step.
-
-    Returns the time step used (s).
-    """
-    s = system
-    rho0 = s.params.rho0
-    mdbc = s.params.boundary == "mdbc"
-    x0 = s.fluid_x.copy()
-    v0 = s.fluid_v.copy()
-    rho_n = s.fluid_rho.copy()
-    brho_n = s.bound_rho.copy()
-
-    # predictor: forces at n
-    s.update_boundary("predictor", 0.0)
-    acc, drho, bdrho, visc = s.forces(x0, v0, rho_n, s.bound_rho)
-    dt = time_step(s.h, s.params.cfl, s.c0, acc, v0, visc)
-    s.check_time_step(dt)
-    half = 0.5 * dt
-    parallel = s.params.parallel
-    threads_for(parallel, _predictor, x0, v0, rho_n, acc, drho, half, s.fluid_x, s.fluid_v, s.fluid_rho,
-                not mdbc, brho_n, bdrho, rho0, s.bound_rho)
-
-    # corrector: forces at n + 1/2
-    s.update_boundary("corrector", dt)
-    acc, drho, bdrho, visc = s.forces(s.fluid_x, s.fluid_v, s.fluid_rho, s.bound_rho)
-    threads_for(parallel, _corrector, x0, v0, rho_n, acc, drho, dt, s.fluid_x, s.fluid_v, s.fluid_rho,
-                not mdbc, brho_n, bdrho, rho0, s.bound_rho)
-    s.fluid_acc = acc
-    return dt

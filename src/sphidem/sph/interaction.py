@@ -33,12 +33,12 @@ import numba
 from numba import prange
 
 from ..backends.compile import plain
-from ..backends.cpu.compiler import cpu
+from ..backends.cpu.compiler import cpu, cpu_mixed
 from ..physics.eos import floored_pressure
 from ..physics.kernel import wendland_f_near
 from ..physics.sph_pairs import (continuity_pair, diffusion_pair, hydrostatic_density_series,
                                  momentum_pair)
-from ..precision import JIT_PAIRS, JIT_PAIRS_PARALLEL, bits_float, float_bits
+from ..precision import JIT_PAIRS, JIT_PAIRS_PARALLEL, bits_float, float_bits, real, wide
 from .cell_walk import REACH, cell_range, row_window
 
 
@@ -75,21 +75,32 @@ def fluid_body(k, fcol, f_order, fmass, bcol, bwet, p_wet, bmass,
     vxi = fvx[k]
     vyi = fvy[k]
     vzi = fvz[k]
-    rhoi = frho[k]
-    pri = fpr[k]
+    # pair arithmetic in real(), sums in wide(), differences formed from the held values
+    # (identities in float64; float32 and float64 under run.precision = "mixed")
+    rho_held = frho[k]
+    rhoi = real(rho_held)
+    pri = real(fpr[k])
+    pressed = fpr[k] > p_wet  # every boundary neighbour acts with its pressure (see boundary.py)
+    hr = real(h)
+    mass_f = real(fmass)
+    mass_b = real(bmass)
+    eta2r = real(eta2)
+    alpha_r = real(alpha)
+    c0_r = real(c0)
+    nu_r = real(nu)
+    rho0_r = real(rho0)
     inv_i = 1.0 / rhoi
-    vol_i = fmass * inv_i  # m_f/ρ_f of the DBC wall's continuity term
-    pressed = pri > p_wet  # every boundary neighbour acts with its pressure (see boundary.py)
-    r2max = 4.0 * h * h
+    vol_i = mass_f * inv_i  # m_f/ρ_f of the DBC wall's continuity term
+    r2max = 4.0 * hr * hr
     gmag = math.sqrt(gx * gx + gy * gy + gz * gz)
-    k_hyd = rho0 * gmag / b_tait  # u = k_hyd dz in the Fourtakas term
-    inv_h = 1.0 / h
-    f_coef = -5.0 * a_d / (h * h)
-    ax = 0.0
-    ay = 0.0
-    az = 0.0
-    cont = 0.0
-    diff = 0.0
+    k_hyd = real(rho0 * gmag / b_tait)  # u = k_hyd dz in the Fourtakas term
+    inv_h = 1.0 / hr
+    f_coef = real(-5.0 * a_d / (h * h))
+    ax = wide(0.0)
+    ay = wide(0.0)
+    az = wide(0.0)
+    cont = wide(0.0)
+    diff = wide(0.0)
     vbits = 0  # float_bits of the largest v_ab·r_ab/(r²+η²) ≥ 0
     cx = min(max(int((xi - origin[0]) * inv_cell), 0), dims[0] - 1)
     cy = min(max(int((yi - origin[1]) * inv_cell), 0), dims[1] - 1)
@@ -101,24 +112,24 @@ def fluid_body(k, fcol, f_order, fmass, bcol, bwet, p_wet, bmass,
             # fluid neighbours (the particle itself adds exactly 0: every term carries r_ab)
             lo, hi = cell_range(f_start, base, x0, x1)
             for j in range(lo, hi):
-                dx = xi - fx[j]
-                dy = yi - fy[j]
-                dz = zi - fz[j]
+                dx = real(xi - fx[j])
+                dy = real(yi - fy[j])
+                dz = real(zi - fz[j])
                 r2 = dx * dx + dy * dy + dz * dz
                 near = r2 < r2max
                 fr = wendland_f_near(r2, inv_h, f_coef) if near else 0.0
-                rhoj = frho[j]
+                rhoj = real(frho[j])
                 inv_j = 1.0 / rhoj
                 inv_sum = 1.0 / (rhoi + rhoj)
-                dvx = vxi - fvx[j]
-                dvy = vyi - fvy[j]
-                dvz = vzi - fvz[j]
+                dvx = real(vxi - fvx[j])
+                dvy = real(vyi - fvy[j])
+                dvz = real(vzi - fvz[j])
                 dot = dvx * dx + dvy * dy + dvz * dz
-                inv_e = 1.0 / (r2 + eta2)
+                inv_e = 1.0 / (r2 + eta2r)
                 dot_rr2 = dot * inv_e
-                vbits = max(vbits, float_bits(max(dot_rr2, 0.0) if near else 0.0))
-                s, lam = momentum_pair(pri, fpr[j], inv_i, inv_j, 1.0, dot_rr2, inv_sum, fr, r2, inv_e,
-                                       fmass, h, alpha, c0, nu)
+                vbits = max(vbits, float_bits(wide(max(dot_rr2, 0.0)) if near else wide(0.0)))
+                s, lam = momentum_pair(pri, real(fpr[j]), inv_i, inv_j, 1.0, dot_rr2, inv_sum, fr, r2, inv_e,
+                                       mass_f, hr, alpha_r, c0_r, nu_r)
                 ax += s * dx
                 ay += s * dy
                 az += s * dz
@@ -126,32 +137,32 @@ def fluid_body(k, fcol, f_order, fmass, bcol, bwet, p_wet, bmass,
                     ax += lam * dvx
                     ay += lam * dvy
                     az += lam * dvz
-                vol = fmass * inv_j
+                vol = mass_f * inv_j
                 cont += continuity_pair(vol, dot, fr)
-                rh = hydrostatic_density_series(k_hyd * dz, rho0)
-                diff += diffusion_pair(rhoi, rhoj, rh, fr, r2, inv_e, vol)
+                rh = hydrostatic_density_series(k_hyd * dz, rho0_r)
+                diff += diffusion_pair(real(frho[j] - rho_held), rh, fr, r2, inv_e, vol)
             # boundary neighbours
             lo, hi = cell_range(b_start, base, x0, x1)
             for j in range(lo, hi):
-                dx = xi - bx[j]
-                dy = yi - by[j]
-                dz = zi - bz[j]
+                dx = real(xi - bx[j])
+                dy = real(yi - by[j])
+                dz = real(zi - bz[j])
                 r2 = dx * dx + dy * dy + dz * dz
                 near = r2 < r2max
                 fr = wendland_f_near(r2, inv_h, f_coef) if near else 0.0
-                rhoj = brho[j]
+                rhoj = real(brho[j])
                 inv_j = 1.0 / rhoj
                 inv_sum = 1.0 / (rhoi + rhoj)
-                dvx = vxi - bvx[j]
-                dvy = vyi - bvy[j]
-                dvz = vzi - bvz[j]
+                dvx = real(vxi - bvx[j])
+                dvy = real(vyi - bvy[j])
+                dvz = real(vzi - bvz[j])
                 dot = dvx * dx + dvy * dy + dvz * dz
-                inv_e = 1.0 / (r2 + eta2)
+                inv_e = 1.0 / (r2 + eta2r)
                 dot_rr2 = dot * inv_e
-                vbits = max(vbits, float_bits(max(dot_rr2, 0.0) if near else 0.0))
-                wet = 1.0 if pressed else bwet[j]
-                s, lam = momentum_pair(pri, bpr[j], inv_i, inv_j, wet, dot_rr2, inv_sum, fr, r2, inv_e,
-                                       bmass, h, alpha, c0, nu)
+                vbits = max(vbits, float_bits(wide(max(dot_rr2, 0.0)) if near else wide(0.0)))
+                wet = 1.0 if pressed else real(bwet[j])
+                s, lam = momentum_pair(pri, real(bpr[j]), inv_i, inv_j, wet, dot_rr2, inv_sum, fr, r2, inv_e,
+                                       mass_b, hr, alpha_r, c0_r, nu_r)
                 ax += s * dx
                 ay += s * dy
                 az += s * dz
@@ -159,22 +170,19 @@ def fluid_body(k, fcol, f_order, fmass, bcol, bwet, p_wet, bmass,
                     ax += lam * dvx
                     ay += lam * dvy
                     az += lam * dvz
-                cont += continuity_pair(bmass * inv_j, dot, fr)
+                cont += continuity_pair(mass_b * inv_j, dot, fr)
                 if wall_rate:
                     bsum[j - boff] += vol_i * dot * fr
     i = f_order[k]
     acc[i, 0] = ax + gx
     acc[i, 1] = ay + gy
     acc[i, 2] = az + gz
-    drho[i] = rhoi * cont + 2.0 * delta * h * c0 * diff
+    drho[i] = rho_held * cont + 2.0 * delta * h * c0 * diff
     visc[i] = bits_float(vbits)
 
 
-_fluid_body = cpu(fluid_body)
-
-
-@numba.njit(**JIT_PAIRS)
-def _fluid_chunk(c, layout, bsum, fcol, f_order, fmass, bcol, bwet, p_wet, bmass,
+@plain(options="pairs")
+def fluid_chunk(c, layout, bsum, fcol, f_order, fmass, bcol, bwet, p_wet, bmass,
                  origin, inv_cell, dims, f_start, b_start,
                  h, a_d, eta2, alpha, c0, nu, delta, rho0, b_tait, gx, gy, gz,
                  acc, drho, visc):
@@ -184,14 +192,14 @@ def _fluid_chunk(c, layout, bsum, fcol, f_order, fmass, bcol, bwet, p_wet, bmass
     row[:] = 0.0
     boff = numba.uint64(lo)
     for k in range(layout[c, 0], layout[c, 1]):
-        _fluid_body(k, fcol, f_order, fmass, bcol, bwet, p_wet, bmass,
+        fluid_body(k, fcol, f_order, fmass, bcol, bwet, p_wet, bmass,
                     origin, inv_cell, dims, f_start, b_start,
                     h, a_d, eta2, alpha, c0, nu, delta, rho0, b_tait, gx, gy, gz,
                     acc, drho, visc, wall_rate, row, boff)
 
 
-@numba.njit(**JIT_PAIRS_PARALLEL)
-def fluid_pass_parallel(layout, bsum, fcol, f_order, fmass, bcol, bwet, p_wet, bmass,
+@plain(options="pairs-parallel")
+def fluid_pass_loop(layout, bsum, fcol, f_order, fmass, bcol, bwet, p_wet, bmass,
                         origin, inv_cell, dims, f_start, b_start,
                         h, a_d, eta2, alpha, c0, nu, delta, rho0, b_tait, gx, gy, gz,
                         acc, drho, visc):
@@ -206,10 +214,15 @@ def fluid_pass_parallel(layout, bsum, fcol, f_order, fmass, bcol, bwet, p_wet, b
     :func:`sphidem.sph.chunks.wall_rates` adds up.
     """
     for c in prange(layout.shape[0]):
-        _fluid_chunk(c, layout, bsum, fcol, f_order, fmass, bcol, bwet, p_wet, bmass,
+        fluid_chunk(c, layout, bsum, fcol, f_order, fmass, bcol, bwet, p_wet, bmass,
                      origin, inv_cell, dims, f_start, b_start,
                      h, a_d, eta2, alpha, c0, nu, delta, rho0, b_tait, gx, gy, gz,
                      acc, drho, visc)
+
+
+fluid_pass_parallel = cpu(fluid_pass_loop)
+fluid_pass_mixed = cpu_mixed(fluid_pass_loop)
+"""The fluid pass with float32 pair arithmetic (``run.precision = "mixed"``)."""
 
 
 @plain(options="pairs")

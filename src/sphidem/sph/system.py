@@ -16,14 +16,15 @@ import numba
 import numpy as np
 
 from ..errors import InputError
-from ..precision import INDEX, JIT_STRICT, REAL
+from ..precision import INDEX, JIT_STRICT, PRECISIONS, REAL
 from ..run.guards import fluid_outliers
 from ..threads import threads_for
 from . import boundary as bnd
 from . import interaction as inter
 from ..backends.cpu.laws import hydrostatic_density, wendland_alpha_d
 from ..physics.eos import sound_speed, tait_b
-from .integrator import symplectic_step
+from . import integrator
+from .integrator import time_step
 from .neighbours import CellGrid, build_cell_list
 from .columns import pack_columns
 from . import impermeability as imp
@@ -59,7 +60,9 @@ class FluidParameters:
     dt falls below this (s), None = 1e-4 × the first time step; wall_loads: also compute the
     fluid acceleration a_b of the fixed wall particles (the load on the tank; off, it is 0 and
     the boundary pass skips that work); impermeable: put fluid particles found behind the tank's
-    planes (``FluidSystem.tank_size``) back on them, see :mod:`sphidem.sph.impermeability`.
+    planes (``FluidSystem.tank_size``) back on them, see :mod:`sphidem.sph.impermeability`;
+    precision: "float64" or "mixed", float32 pair arithmetic in the fluid and boundary passes
+    (:data:`sphidem.precision.PRECISIONS`; mDBC's 4×4 solve stays float64).
     """
 
     dp: float
@@ -81,6 +84,7 @@ class FluidParameters:
     dt_min: float | None = None
     wall_loads: bool = False
     impermeable: bool = True
+    precision: str = "float64"
 
     def validate(self, source="FluidParameters"):
         """Raise :class:`~sphidem.errors.InputError` on a value the solver cannot use."""
@@ -104,6 +108,8 @@ class FluidParameters:
             raise InputError(source, f"must be ≤ 1, got {self.cfl}", field="cfl")
         if int(self.resort_every) < 1:
             raise InputError(source, "must be ≥ 1", field="resort_every")
+        if self.precision not in PRECISIONS:
+            raise InputError(source, f"must be one of {PRECISIONS}, got {self.precision!r}", field="precision")
 
 
 @dataclass
@@ -115,9 +121,9 @@ class FluidSystem:
     :class:`~sphidem.sph.boundary.BoundaryParticles` plus bound_rho (M,) kg/m³ and bound_acc
     (M,3) m/s² (fluid acceleration received, for the coupling); t s, n_steps.
     ``domain_lo``/``domain_hi`` (3,) m bound the cell grid (particles outside are clamped in).
-    ``boundary_update(system, stage, dt)``, when set, is called before each force evaluation
-    (stage "predictor" with dt 0, then "corrector" with the step's dt) so that a coupling can
-    move the bodies' boundary particles (x, v, ghost, normal) in place. ``tank_size`` (3,) m and
+    A step is :meth:`begin_step`, :meth:`predictor`, :meth:`corrector` and :meth:`end_step`
+    (:meth:`step` calls them in turn); a coupling calls them itself, moving the bodies' boundary
+    particles in between and saying so with :meth:`boundary_moved`. ``tank_size`` (3,) m and
     ``open_top``: the tank [0, size] whose planes are impermeable (None: no tank planes).
     ``penetration``: the corrections made so far (:data:`sphidem.sph.impermeability.COUNTERS`).
     """
@@ -130,7 +136,6 @@ class FluidSystem:
     fluid_v: np.ndarray | None = None
     fluid_rho: np.ndarray | None = None
     bound_rho: np.ndarray | None = None
-    boundary_update: object = None
     t: float = 0.0
     n_steps: int = 0
     wall_time: float = 0.0
@@ -193,10 +198,11 @@ class FluidSystem:
         grouping), so such twins agreed only to round-off, while one compiled loop gives bitwise
         the same state on any number of threads (sums in fixed orders)."""
         self.params.parallel = bool(parallel)
-        self._fluid_pass = inter.fluid_pass_parallel
+        mixed = self.params.precision == "mixed"
+        self._fluid_pass = inter.fluid_pass_mixed if mixed else inter.fluid_pass_parallel
         self._pressure = inter.pressure_parallel
         self._mdbc = bnd.mdbc_state_parallel
-        self._bpass = bnd.boundary_pass_parallel
+        self._bpass = bnd.boundary_pass_mixed if mixed else bnd.boundary_pass_parallel
 
     # ---------------------------------------------------------------- set-up helpers
     def _initial_bound_rho(self):
@@ -229,6 +235,7 @@ class FluidSystem:
         # the fixed walls only with wall_loads (their DBC density rate comes from the fluid pass)
         acc = (self.bound.body >= 0) | self.params.wall_loads
         self._acc_targets = np.nonzero(acc)[0].astype(INDEX)
+        self._has_bodies = bool(np.any(self.bound.body >= 0))
 
     def add_boundary_particles(self, particles, rho=None):
         """Append boundary particles (e.g. a grain's shell); ρ0 unless ``rho`` is given."""
@@ -270,12 +277,10 @@ class FluidSystem:
     def n_bound(self):
         return len(self.bound)
 
-    def update_boundary(self, stage, dt):
-        if self.boundary_update is not None:
-            self.boundary_update(self, stage, dt)
-            self._bound_list = None
-        elif np.any(self.bound.body >= 0):
-            self._bound_list = None  # bodies may have been moved between steps
+    def boundary_moved(self):
+        """The bodies' boundary particles (x, v, ghost, normal) were moved in place: their cell
+        list is rebuilt at the next force evaluation."""
+        self._bound_list = None
 
     def fluid_pressure(self, rho=None):
         """Tait pressure of the fluid particles (Pa)."""
@@ -386,20 +391,50 @@ class FluidSystem:
 
     def step(self):
         """One symplectic step; returns dt (s)."""
+        self.begin_step()
+        if self._has_bodies:
+            self.boundary_moved()  # bodies may have been moved between steps
+        dt = self.predictor()
+        self.corrector(dt)
+        self.end_step(dt)
+        return dt
+
+    # the symplectic step in its four parts (sphidem.sph.integrator: equations and updates)
+    def begin_step(self):
+        """Re-sort the fluid when due and keep the state at n (r^n, v^n, ρ^n, ρ_b^n)."""
         if self.n_steps % int(self.params.resort_every) == 0:
             self.resort_fluid()
-        t0 = time.perf_counter()
-        dt = self._advance()
+        self._t_step = time.perf_counter()
+        self._at_n = (self.fluid_x.copy(), self.fluid_v.copy(), self.fluid_rho.copy(), self.bound_rho.copy())
+
+    def predictor(self):
+        """Forces at n, the time step from them, and the state to n + ½; returns dt (s)."""
+        s, p = self, self.params
+        x0, v0, rho_n, brho_n = self._at_n
+        acc, drho, bdrho, visc = s.forces(x0, v0, rho_n, s.bound_rho)
+        dt = time_step(s.h, p.cfl, s.c0, acc, v0, visc)
+        s.check_time_step(dt)
+        threads_for(p.parallel, integrator.predictor_update, x0, v0, rho_n, acc, drho, 0.5 * dt, s.fluid_x,
+                    s.fluid_v, s.fluid_rho, p.boundary != "mdbc", brho_n, bdrho, p.rho0, s.bound_rho)
+        return dt
+
+    def corrector(self, dt):
+        """Forces at n + ½ and the state to n + 1."""
+        s, p = self, self.params
+        x0, v0, rho_n, brho_n = self._at_n
+        acc, drho, bdrho, visc = s.forces(s.fluid_x, s.fluid_v, s.fluid_rho, s.bound_rho)
+        threads_for(p.parallel, integrator.corrector_update, x0, v0, rho_n, acc, drho, dt, s.fluid_x, s.fluid_v,
+                    s.fluid_rho, p.boundary != "mdbc", brho_n, bdrho, p.rho0, s.bound_rho)
+        s.fluid_acc = acc
+
+    def end_step(self, dt):
+        """The tank's planes, the clock, and the NaN guard."""
+        self._at_n = None
         self.impermeable_walls()
-        self.wall_time += time.perf_counter() - t0
+        self.wall_time += time.perf_counter() - self._t_step
         self.t += dt
         self.n_steps += 1
         self.check_finite()
-        return dt
-
-    def _advance(self):
-        """The symplectic update of the state (:func:`~sphidem.sph.integrator.symplectic_step`)."""
-        return symplectic_step(self)
 
     def impermeable_walls(self):
         """Fluid particles behind the tank's planes back onto them, their inward velocity removed

@@ -1,12 +1,13 @@
-"""The coupled SPH–iDEM step with the fluid on a GPU: :class:`CudaCoupledSystem`.
+"""The coupled SPH–iDEM step with the fluid and the grains on a GPU: :class:`CudaCoupledSystem`.
 
 The fluid (:class:`~sphidem.backends.cuda.fluid.CudaFluidSystem`) and everything that touches
 its particles run on the device: the grains' boundary particles placed by the rigid transform of
 their poses, the fluid load per grain (a reduction in fixed chunks, summed on the host in chunk
 order), and the impermeability of grains and walls with its tally and the impulse each grain
-takes. The DEM sub-steps (contacts, walls, Newton–Euler) stay on the host, on NumPy arrays of a
-few numbers per grain: per SPH step the poses go to the device three times and the loads and
-impulses come back, a few kB. (A DEM on the device is the next step for large packs.)
+takes. The DEM sub-steps run on the device too when the solver is a
+:class:`~sphidem.backends.cuda.dem.CudaDemSolver` (as :class:`sphidem.run.simulation.Run` makes it
+for ``run.backend = "cuda"``): its contact springs stay there, and per SPH step the poses (a few
+numbers per grain) cross a few times and the loads come back, a few kB.
 """
 
 import numpy as np
@@ -50,7 +51,7 @@ class CudaCoupledSystem(CoupledSystem):
         gx, rot, gv, gw = self._pose()
         n = self.n_grain_particles
         K.place[blocks(n), THREADS](*self._d_body, gx, rot, gv, gw, f._d_bx, f._d_bv, f._d_bnormal, f._d_bghost)
-        f._bound_moved()
+        f.boundary_moved()
 
     # ------------------------------------------------------------------ fluid → grains
     def impermeable_solids(self) -> bool:

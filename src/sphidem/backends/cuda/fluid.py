@@ -12,6 +12,8 @@ Bodies (grains) move their boundary particles on the device (:mod:`.coupling`); 
 ``bound`` is then copied back when read.
 """
 
+import time
+
 import numpy as np
 from numba import cuda
 
@@ -124,16 +126,11 @@ class CudaFluidSystem(FluidSystem):
         if self.__dict__.get("_dev") is not None:
             self._upload_boundary()
 
-    def _bound_moved(self):
-        """The bodies' boundary particles were moved on the device."""
+    def boundary_moved(self):
+        """The bodies' boundary particles were moved on the device: the host copy is stale and
+        the cell list is rebuilt at the next force evaluation."""
         self.__dict__["_bound_stale"] = True
         self._d_bound_list = None
-
-    def update_boundary(self, stage, dt):
-        if self.boundary_update is not None:
-            self.boundary_update(self, stage, dt)
-        if self._has_bodies:
-            self._d_bound_list = None
 
     def body_loads(self, centres):
         """Fluid force and torque on bodies 0..B−1 about ``centres`` (B,3): (F, T), from the
@@ -222,20 +219,23 @@ class CudaFluidSystem(FluidSystem):
         drho = self._buf("drho", n)
         visc = self._buf("visc", n)
         p_wet = self._p_wet()
-        K.fluid_pass[bn, THREADS](fcol, f_order, self.fluid_mass, bcol, wet_sorted, p_wet, self.bound_mass,
-                                  origin, g.inv_cell, dims, f_start, b_start, self.h, self.a_d, self.eta2,
-                                  p.alpha, self.c0, p.nu, p.delta, p.rho0, self.b_tait, gx, gy, gz,
-                                  acc, drho, visc, self._buf("no_walls", 0))
+        mixed = p.precision == "mixed"
+        fluid_pass, dbc_rates, boundary_pass = ((K.fluid_pass_mixed, K.dbc_rates_mixed, K.boundary_pass_mixed)
+                                                if mixed else (K.fluid_pass, K.dbc_rates, K.boundary_pass))
+        fluid_pass[bn, THREADS](fcol, f_order, self.fluid_mass, bcol, wet_sorted, p_wet, self.bound_mass,
+                                origin, g.inv_cell, dims, f_start, b_start, self.h, self.a_d, self.eta2,
+                                p.alpha, self.c0, p.nu, p.delta, p.rho0, self.b_tait, gx, gy, gz,
+                                acc, drho, visc, self._buf("no_walls", 0))
         bdrho = self._buf("bdrho", m)
         if p.boundary == "dbc" and m > 0:
-            K.dbc_rates[bm, THREADS](self._d_bx, self._d_bv, brho, fcol, self.fluid_mass, origin, g.inv_cell,
-                                     dims, f_start, self.h, self.a_d, bdrho)
+            dbc_rates[bm, THREADS](self._d_bx, self._d_bv, brho, fcol, self.fluid_mass, origin, g.inv_cell,
+                                   dims, f_start, self.h, self.a_d, bdrho)
         nt = self._d_targets.shape[0]
         if nt:
-            K.boundary_pass[blocks(nt), THREADS](self._d_targets, self._d_bx, self._d_bv, brho, bp, wet, p_wet,
-                                                 fcol, self.fluid_mass, origin, g.inv_cell, dims, f_start,
-                                                 self.h, self.a_d, self.eta2, p.alpha, self.c0, p.nu,
-                                                 self._d["bound_acc"])
+            boundary_pass[blocks(nt), THREADS](self._d_targets, self._d_bx, self._d_bv, brho, bp, wet, p_wet,
+                                               fcol, self.fluid_mass, origin, g.inv_cell, dims, f_start,
+                                               self.h, self.a_d, self.eta2, p.alpha, self.c0, p.nu,
+                                               self._d["bound_acc"])
         self.__dict__["_stale"].add("bound_acc")
         return acc, drho, bdrho, visc
 
@@ -249,40 +249,44 @@ class CudaFluidSystem(FluidSystem):
         return time_step_from_maxima(self.h, self.params.cfl, self.c0, _max(a2, init=0.0), _max(v2, init=0.0),
                                      _max(visc, init=0.0))
 
-    def _symplectic(self):
+    # the step's four parts (FluidSystem.step) on device arrays
+    def begin_step(self):
+        if self.n_steps % int(self.params.resort_every) == 0:
+            self.resort_fluid()
+        self._t_step = time.perf_counter()
         d = self._d
-        p = self.params
         n, m = self.n_fluid, self.n_bound
-        bn, bm = blocks(n), blocks(m)
-        x, v, rho, brho = d["fluid_x"], d["fluid_v"], d["fluid_rho"], d["bound_rho"]
-        x0, v0 = self._buf("x0", (n, 3)), self._buf("v0", (n, 3))
-        rho_n, brho_n = self._buf("rho_n", n), self._buf("brho_n", m)
-        x0.copy_to_device(x)
-        v0.copy_to_device(v)
-        rho_n.copy_to_device(rho)
-        if m:
-            brho_n.copy_to_device(brho)
-        dbc = p.boundary == "dbc"
-        self.update_boundary("predictor", 0.0)
+        self._at_n = at_n = (self._buf("x0", (n, 3)), self._buf("v0", (n, 3)), self._buf("rho_n", n),
+                             self._buf("brho_n", m))
+        for buf, name in zip(at_n, ("fluid_x", "fluid_v", "fluid_rho", "bound_rho")):
+            if buf.size:
+                buf.copy_to_device(d[name])
+
+    def predictor(self):
+        d, p = self._d, self.params
+        x0, v0, rho_n, brho_n = self._at_n
+        brho = d["bound_rho"]
         acc, drho, bdrho, visc = self.forces(x0, v0, rho_n, brho)
         dt = self._time_step(acc, v0, visc)
         self.check_time_step(dt)
         half = 0.5 * dt
-        K.predictor[bn, THREADS](x0, v0, rho_n, acc, drho, half, x, v, rho)
-        if dbc and m:
-            K.wall_predictor[bm, THREADS](brho_n, bdrho, half, p.rho0, brho)
-        self.update_boundary("corrector", dt)
-        acc, drho, bdrho, visc = self.forces(x, v, rho, brho)
-        K.corrector[bn, THREADS](x0, v0, rho_n, acc, drho, dt, x, v, rho)
-        if dbc and m:
-            K.wall_corrector[bm, THREADS](brho_n, bdrho, dt, p.rho0, brho)
-        d["fluid_acc"].copy_to_device(acc)
-        return dt
-
-    def _advance(self):
-        dt = self._symplectic()
+        K.predictor[blocks(self.n_fluid), THREADS](x0, v0, rho_n, acc, drho, half, d["fluid_x"], d["fluid_v"],
+                                                   d["fluid_rho"])
+        if p.boundary == "dbc" and self.n_bound:
+            K.wall_predictor[blocks(self.n_bound), THREADS](brho_n, bdrho, half, p.rho0, brho)
         self._mark_stale()
         return dt
+
+    def corrector(self, dt):
+        d, p = self._d, self.params
+        x0, v0, rho_n, brho_n = self._at_n
+        x, v, rho, brho = d["fluid_x"], d["fluid_v"], d["fluid_rho"], d["bound_rho"]
+        acc, drho, bdrho, visc = self.forces(x, v, rho, brho)
+        K.corrector[blocks(self.n_fluid), THREADS](x0, v0, rho_n, acc, drho, dt, x, v, rho)
+        if p.boundary == "dbc" and self.n_bound:
+            K.wall_corrector[blocks(self.n_bound), THREADS](brho_n, bdrho, dt, p.rho0, brho)
+        d["fluid_acc"].copy_to_device(acc)
+        self._mark_stale()
 
     def impermeable_walls(self):
         """The tank's planes on the device (:func:`sphidem.sph.impermeability.tank_planes`), with the

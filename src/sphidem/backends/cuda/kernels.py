@@ -12,16 +12,16 @@ import math
 import numba
 from numba import cuda
 
+from ...backends.compile import plain
 from ...coupling import grain_particles
 from ...run import guards
 from ...sph import boundary, columns, impermeability, integrator, interaction
-from .compiler import gpu
+from ...sph.boundary import boundary_body, dbc_rate_body
+from ...sph.interaction import fluid_body
+from .compiler import gpu, gpu_mixed
 
-_fluid_body = gpu(interaction.fluid_body)
 _pressure_body = gpu(interaction.pressure_body)
 _mdbc_body = gpu(boundary.mdbc_body)
-_boundary_body = gpu(boundary.boundary_body)
-_dbc_rate_body = gpu(boundary.dbc_rate_body)
 _pack_body = gpu(columns.pack_body)
 _predictor_body = gpu(integrator.predictor_body)
 _corrector_body = gpu(integrator.corrector_body)
@@ -58,31 +58,42 @@ def mdbc_state(bx, bghost, fcol, fmass, origin, inv_cell, dims, f_start,
                    h, a_d, rho0, det_limit, gx, gy, gz, c0, brho, bwet)
 
 
-@cuda.jit
-def fluid_pass(fcol, f_order, fmass, bcol, bwet, p_wet, bmass, origin, inv_cell, dims, f_start, b_start,
-               h, a_d, eta2, alpha, c0, nu, delta, rho0, b_tait, gx, gy, gz, acc, drho, visc, no_walls):
+# the pair passes are plain kernels, compiled once per precision (sphidem.precision)
+
+@plain(options="kernel")
+def fluid_pass_kernel(fcol, f_order, fmass, bcol, bwet, p_wet, bmass, origin, inv_cell, dims, f_start,
+                      b_start, h, a_d, eta2, alpha, c0, nu, delta, rho0, b_tait, gx, gy, gz, acc, drho, visc,
+                      no_walls):
     # the DBC walls' density rate comes from their own gather (dbc_rates), not from these pairs
     k = cuda.grid(1)
     if k < fcol.shape[1]:
-        _fluid_body(k, fcol, f_order, fmass, bcol, bwet, p_wet, bmass, origin, inv_cell, dims, f_start,
-                    b_start, h, a_d, eta2, alpha, c0, nu, delta, rho0, b_tait, gx, gy, gz, acc, drho, visc,
-                    False, no_walls, numba.uint64(0))
+        fluid_body(k, fcol, f_order, fmass, bcol, bwet, p_wet, bmass, origin, inv_cell, dims, f_start,
+                   b_start, h, a_d, eta2, alpha, c0, nu, delta, rho0, b_tait, gx, gy, gz, acc, drho, visc,
+                   False, no_walls, numba.uint64(0))
 
 
-@cuda.jit
-def boundary_pass(targets, bx, bv, brho, bp, bwet, p_wet, fcol, fmass, origin, inv_cell, dims, f_start,
-                  h, a_d, eta2, alpha, c0, nu, bacc):
+@plain(options="kernel")
+def boundary_pass_kernel(targets, bx, bv, brho, bp, bwet, p_wet, fcol, fmass, origin, inv_cell, dims, f_start,
+                         h, a_d, eta2, alpha, c0, nu, bacc):
     k = cuda.grid(1)
     if k < targets.shape[0]:
-        _boundary_body(targets[k], bx, bv, brho, bp, bwet, p_wet, fcol, fmass, origin, inv_cell, dims,
-                       f_start, h, a_d, eta2, alpha, c0, nu, bacc)
+        boundary_body(targets[k], bx, bv, brho, bp, bwet, p_wet, fcol, fmass, origin, inv_cell, dims,
+                      f_start, h, a_d, eta2, alpha, c0, nu, bacc)
 
 
-@cuda.jit
-def dbc_rates(bx, bv, brho, fcol, fmass, origin, inv_cell, dims, f_start, h, a_d, out):
+@plain(options="kernel")
+def dbc_rates_kernel(bx, bv, brho, fcol, fmass, origin, inv_cell, dims, f_start, h, a_d, out):
     b = cuda.grid(1)
     if b < bx.shape[0]:
-        _dbc_rate_body(b, bx, bv, brho, fcol, fmass, origin, inv_cell, dims, f_start, h, a_d, out)
+        dbc_rate_body(b, bx, bv, brho, fcol, fmass, origin, inv_cell, dims, f_start, h, a_d, out)
+
+
+fluid_pass = gpu(fluid_pass_kernel)
+boundary_pass = gpu(boundary_pass_kernel)
+dbc_rates = gpu(dbc_rates_kernel)
+fluid_pass_mixed = gpu_mixed(fluid_pass_kernel)
+boundary_pass_mixed = gpu_mixed(boundary_pass_kernel)
+dbc_rates_mixed = gpu_mixed(dbc_rates_kernel)
 
 
 @cuda.jit

@@ -24,16 +24,20 @@ def _types():
 def signatures():
     """Kernel name → argument types (the launches of :mod:`.fluid` and :mod:`.cells`)."""
     f64, i64, A1, A2, I1, b, B1, A3, I2 = _types()
+    pair_passes = {
+        "fluid_pass": (A2, I1, f64, A2, A1, f64, f64, A1, f64, I1, I1, I1, f64, f64, f64, f64, f64,
+                       f64, f64, f64, f64, f64, f64, f64, A2, A1, A1, A1),
+        "boundary_pass": (I1, A2, A2, A1, A1, A1, f64, A2, f64, A1, f64, I1, I1, f64, f64, f64, f64,
+                          f64, f64, A2),
+        "dbc_rates": (A2, A2, A1, A2, f64, A1, f64, I1, I1, f64, f64, A1),
+    }
     return {
         "kernels.pack": (A2, A2, A1, A1, I1, A2),
         "kernels.pressure": (A1, f64, f64, f64, A1),
         "kernels.mdbc_state": (A2, A2, A2, f64, A1, f64, I1, I1, f64, f64, f64, f64, f64, f64, f64, f64,
                                A1, A1),
-        "kernels.fluid_pass": (A2, I1, f64, A2, A1, f64, f64, A1, f64, I1, I1, I1, f64, f64, f64, f64, f64,
-                               f64, f64, f64, f64, f64, f64, f64, A2, A1, A1, A1),
-        "kernels.boundary_pass": (I1, A2, A2, A1, A1, A1, f64, A2, f64, A1, f64, I1, I1, f64, f64, f64, f64,
-                                  f64, f64, A2),
-        "kernels.dbc_rates": (A2, A2, A1, A2, f64, A1, f64, I1, I1, f64, f64, A1),
+        **{f"kernels.{k}": sig for k, sig in pair_passes.items()},
+        **{f"kernels.{k}_mixed": sig for k, sig in pair_passes.items()},
         "kernels.predictor": (A2, A2, A1, A2, A1, f64, A2, A2, A1),
         "kernels.corrector": (A2, A2, A1, A2, A1, f64, A2, A2, A1),
         "kernels.wall_predictor": (A1, A1, f64, f64, A1),
@@ -51,6 +55,14 @@ def signatures():
         "kernels.solid_surfaces": (A2, A2, A2, A2, A2, A3, I1, A1, A1, I1, I2, A2, A1, A1, f64, I1, I1, I1, b, A1, b,
                                    f64, f64, A2, I2, A3, A1, A2),
         "kernels.grain_corrections": (A2, A1, f64, A2, A2, I2, A3, A3, A2),
+        "dem.rotations": (A2, A3),
+        "dem.node_positions": (A2, A3, I1, I1, I1, A2, A2),
+        "dem.pair_forces": (I2, I1, A2, A2, A2, A3, A1, A1, I1, I1, I1, A1, A2, A1, I1, I2, A2, A1, A1, A2, A2,
+                            f64, f64, b, A1, f64, f64, A2, A2, A2, A1, I1),
+        "dem.wall_forces": (A2, A2, A2, A1, I1, I1, I1, A1, A2, A2, A2, A3, f64, f64, b, A1, f64, f64, B1, A2, A2,
+                            A1),
+        "dem.gather_and_integrate": (I2, I1, I1, I1, A2, A2, A2, A2, A2, A1, A1, A2, A2, A2, A2, A2, A2, A2, A2, B1,
+                                     i64, f64, f64, A2, A2),
         "cells._keys": (A2, A1, f64, I1, I1),
         "cells._starts": (I1, I1, i64, i64, I1),
     }
@@ -58,11 +70,11 @@ def signatures():
 
 def kernels():
     """Every CUDA kernel of the backend's modules: qualified name → dispatcher."""
-    from . import cells
+    from . import cells, dem
     from . import kernels as k
 
     out = {}
-    for mod_name, mod in (("kernels", k), ("cells", cells)):
+    for mod_name, mod in (("kernels", k), ("cells", cells), ("dem", dem)):
         for name, obj in vars(mod).items():
             if type(obj).__name__ in ("CUDADispatcher", "FakeCUDAKernel") and not _is_device(obj):
                 out[f"{mod_name}.{name}"] = obj
@@ -75,7 +87,7 @@ def _is_device(obj):
 
 
 def compile_all(cc=(9, 0)):
-    """PTX of every kernel for compute capability ``cc``: name → characters of PTX."""
+    """PTX of every kernel for compute capability ``cc``: name → PTX text."""
     from numba import config, cuda
 
     if config.ENABLE_CUDASIM:
@@ -92,8 +104,16 @@ def compile_all(cc=(9, 0)):
     out = {}
     for name, fn in found.items():
         ptx, _ = cuda.compile_ptx(fn.py_func, sigs[name], cc=tuple(cc))
-        out[name] = len(ptx)
+        out[name] = ptx
     return out
+
+
+def float_instructions(ptx):
+    """(float32, float64) arithmetic instructions in a PTX text (add, mul, fma, div, sqrt, ...)."""
+    import re
+
+    ops = r"(?:add|sub|mul|fma|div|sqrt|rcp|rsqrt|neg|abs|min|max)"
+    return tuple(len(re.findall(rf"^\s*{ops}(?:\.\w+)*\.f{bits}\b", ptx, re.M)) for bits in (32, 64))
 
 
 def main(argv=None):
@@ -101,8 +121,9 @@ def main(argv=None):
     ap.add_argument("--cc", default="9.0", help="compute capability, e.g. 9.0 (H100/H200)")
     a = ap.parse_args(argv)
     cc = tuple(int(p) for p in a.cc.split("."))
-    for name, n in compile_all(cc).items():
-        print(f"{name:28s} {n:8d} characters of PTX")
+    for name, ptx in compile_all(cc).items():
+        f32, f64 = float_instructions(ptx)
+        print(f"{name:28s} {len(ptx):8d} characters of PTX, {f32:4d} float32 / {f64:4d} float64 instructions")
     return 0
 
 
