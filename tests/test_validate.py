@@ -44,31 +44,34 @@ def _band(text):
 
 
 @pytest.mark.slow
-def test_quick_validation_of_hydrostatic_and_floating_box_passes(tmp_path):
-    """The quick preset of a fluid case and a coupled case: every row of validation.csv is within
-    its case's tolerance (recomputed here from the measured values: 2 % of ρg(H − z) at
-    mid-depth; draft within 2 % of the box height; heave period inside its band), and a second
-    call reads the finished cases back instead of rerunning them."""
-    rows = validate(["hydrostatic", "floating-box"], out=tmp_path, quick=True, threads=1)
+def test_quick_validation_of_hydrostatic_and_restitution_passes(tmp_path):
+    """The quick preset of a fluid case and a DEM case: every row of validation.csv is within its
+    case's tolerance (recomputed here from the measured values: 2 % of ρg(H − z) at mid-depth;
+    the restitution asked, within each contact's tolerance), and a second call reads the finished
+    cases back instead of rerunning them. (The coupled cases run the same machinery; the
+    floating box's draft is tested in tests/test_coupling.py, its quick validation takes 4 min.)"""
+    from sphidem.validation import restitution
+
+    rows = validate(["hydrostatic", "dem-restitution"], out=tmp_path, quick=True, threads=1)
     with open(tmp_path / "validation.csv", newline="") as fh:
         written = list(csv.DictReader(fh))
-    assert len(written) == len(rows) == 3
+    assert len(written) == len(rows) == 1 + len(restitution.TOLERANCE)
     by = {(r["case"], r["quantity"].split(",")[0]): r for r in written}
     hydro = by[("hydrostatic", "pressure at mid-depth / ρg(H − z) − 1")]
-    assert abs(float(hydro["measured"])) <= 0.02 and hydro["pass"] == "pass"
-    draft = by[("floating-box", "draft error / box height")]
-    assert abs(float(draft["measured"])) <= 0.02 and draft["pass"] == "pass"
-    heave = next(r for r in written if r["quantity"].startswith("heave period"))
-    lo, hi = _band(heave["reference"])
-    assert lo <= float(heave["measured"]) <= hi and heave["pass"] == "pass"
+    assert abs(float(hydro["measured"])) <= 0.02 and hydro["pass"] == "pass" and float(hydro["dp"]) == 0.01
+    for name, tol in restitution.TOLERANCE.items():
+        r = next(r for r in written if r["case"] == "dem-restitution" and r["quantity"].startswith(name))
+        assert float(r["measured"]) <= tol and r["pass"] == "pass", r
     for r in written:
-        assert r["commit"] and r["date"] and float(r["dp"]) == 0.01
+        assert r["commit"] and r["date"]
     assert (tmp_path / "hydrostatic" / "hydrostatic.png").exists()
-    assert (tmp_path / "floating_box" / "floating-box.png").exists()
-    stamp = (tmp_path / "floating_box" / "floating-box.csv").stat().st_mtime_ns
-    again = validate(["floating-box"], out=tmp_path, quick=True)
-    assert [r.measured for r in again] == [float(r["measured"]) for r in written if r["case"] == "floating-box"]
-    assert (tmp_path / "floating_box" / "floating-box.csv").stat().st_mtime_ns == stamp
+    assert (tmp_path / "dem_restitution" / "restitution.png").exists()
+    stamps = {p: p.stat().st_mtime_ns for p in (tmp_path / "hydrostatic" / "hydrostatic.csv",
+                                                  tmp_path / "dem_restitution" / "dem-restitution.csv")}
+    again = validate(["dem-restitution", "hydrostatic"], out=tmp_path, quick=True)
+    assert sorted(r.measured for r in again) == sorted(float(r["measured"]) for r in written)
+    for p, stamp in stamps.items():
+        assert p.stat().st_mtime_ns == stamp, p
 
 
 def test_a_case_whose_run_fails_gets_a_failed_row_and_the_others_go_on(tmp_path, monkeypatch):
