@@ -89,7 +89,8 @@ def _brute(fx, fv, frho, bx, bv, brho, h, c0, b):
     return acc, drho, visc
 
 
-def test_fluid_and_boundary_passes_match_brute_force():
+def _columns():
+    """The jittered scene, its constants, cell lists and columns."""
     fx, fv, frho, bx, bv, brho = _scene()
     h = HDP * DP
     c0 = sound_speed(20.0, 9.81, 0.06)
@@ -98,12 +99,18 @@ def test_fluid_and_boundary_passes_match_brute_force():
     grid = CellGrid.covering(np.array([-0.05, -0.05, -0.05]), np.array([0.15, 0.13, 0.15]), 2 * h)
     f_start, f_order = build_cell_list(fx, grid)
     b_start, b_order = build_cell_list(bx, grid)
-    pf = np.empty(len(fx))
+    pf, pb = np.empty(len(fx)), np.empty(len(bx))
     inter.pressure_parallel(frho, RHO0, b, -math.inf, pf)
-    pb = np.empty(len(bx))
     inter.pressure_parallel(brho, RHO0, b, -math.inf, pb)
     fcol = pack_columns(fx, fv, frho, pf, f_order)
     bcol = pack_columns(bx, bv, brho, pb, b_order)
+    return (fx, fv, frho, bx, bv, brho, h, c0, b, a_d, grid, f_start, f_order, b_start, b_order, pf, pb,
+            fcol, bcol)
+
+
+def test_fluid_and_boundary_passes_match_brute_force():
+    (fx, fv, frho, bx, bv, brho, h, c0, b, a_d, grid, f_start, f_order, b_start, b_order, pf, pb,
+     fcol, bcol) = _columns()
     n, m = len(fx), len(bx)
     acc, drho, visc = np.empty((n, 3)), np.empty(n), np.empty(n)
     mass = RHO0 * DP ** 3
@@ -189,19 +196,8 @@ def test_pass_is_the_same_bits_on_any_number_of_threads():
 
 def _passes(fluid_pass, boundary_pass):
     """acc, dρ/dt, visc of the fluid pass and a_b of the boundary pass on the jittered scene."""
-    fx, fv, frho, bx, bv, brho = _scene()
-    h = HDP * DP
-    c0 = sound_speed(20.0, 9.81, 0.06)
-    b = tait_b(c0, RHO0)
-    a_d = wendland_alpha_d(h)
-    grid = CellGrid.covering(np.array([-0.05, -0.05, -0.05]), np.array([0.15, 0.13, 0.15]), 2 * h)
-    f_start, f_order = build_cell_list(fx, grid)
-    b_start, b_order = build_cell_list(bx, grid)
-    pf, pb = np.empty(len(fx)), np.empty(len(bx))
-    inter.pressure_parallel(frho, RHO0, b, -math.inf, pf)
-    inter.pressure_parallel(brho, RHO0, b, -math.inf, pb)
-    fcol = pack_columns(fx, fv, frho, pf, f_order)
-    bcol = pack_columns(bx, bv, brho, pb, b_order)
+    (fx, fv, frho, bx, bv, brho, h, c0, b, a_d, grid, f_start, f_order, b_start, b_order, pf, pb,
+     fcol, bcol) = _columns()
     n, m = len(fx), len(bx)
     acc, drho, visc, bacc = np.empty((n, 3)), np.empty(n), np.empty(n), np.zeros((m, 3))
     mass = RHO0 * DP ** 3

@@ -24,7 +24,6 @@ from . import interaction as inter
 from ..backends.cpu.laws import hydrostatic_density, wendland_alpha_d
 from ..physics.eos import sound_speed, tait_b
 from . import integrator
-from .integrator import time_step
 from .neighbours import CellGrid, build_cell_list
 from .columns import pack_columns
 from . import impermeability as imp
@@ -412,7 +411,7 @@ class FluidSystem:
         s, p = self, self.params
         x0, v0, rho_n, brho_n = self._at_n
         acc, drho, bdrho, visc = s.forces(x0, v0, rho_n, s.bound_rho)
-        dt = time_step(s.h, p.cfl, s.c0, acc, v0, visc)
+        dt = integrator.time_step(s.h, p.cfl, s.c0, acc, v0, visc)
         s.check_time_step(dt)
         threads_for(p.parallel, integrator.predictor_update, x0, v0, rho_n, acc, drho, 0.5 * dt, s.fluid_x,
                     s.fluid_v, s.fluid_rho, p.boundary != "mdbc", brho_n, bdrho, p.rho0, s.bound_rho)
