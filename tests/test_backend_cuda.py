@@ -451,6 +451,32 @@ def test_dem_steps_on_the_device_equal_the_cpu(damping):
         np.testing.assert_array_equal(getattr(b, k), v, err_msg=k)
 
 
+def test_dem_on_the_device_redoes_an_advance_whose_candidates_missed_a_contact():
+    """Two spheres at rest 2 mm apart (more than the resting skin, 5 % of R = 0.5 mm), driven
+    together by external loads within one advance: the pair was no candidate at its start, so
+    the advance is redone with a wider skin, and the contact is the CPU's (which finds the
+    pairs at every step)."""
+    from sphidem.backends.cuda.dem import CudaDemSolver, CudaDemState
+    from sphidem.dem import DemParameters, DemSolver, build_model, initial_state
+
+    from sphidem.grains import shapes
+
+    ball = shapes.sphere(0.01, density=2500.0, resolution=12, node_count=60)
+    model = build_model([ball], [0, 0], DemParameters(kn=2e3, kt=1.8e3, gravity=(0.0, 0.0, 0.0)))
+    x = [[0.0, 0.0, 0.05], [0.022, 0.0, 0.05]]
+    push = 3.0 * model.grain_mass[0]  # 3 m/s² each: 2 mm closed in ~26 ms
+    ext = np.array([[push, 0.0, 0.0], [-push, 0.0, 0.0]])
+    cpu, a = DemSolver(model), initial_state(model, x)
+    dev, b = CudaDemSolver(model), CudaDemState.of(initial_state(model, x))
+    n = int(np.ceil(0.03 / cpu.dt))
+    cpu.advance(a, cpu.dt, n, ext)
+    dev.advance(b, cpu.dt, n, ext)
+    assert dev.retries >= 1 and cpu.report.contact_nodes > 0
+    np.testing.assert_allclose(b.x, a.x, rtol=0, atol=1e-10 * np.abs(a.x).max())
+    np.testing.assert_allclose(b.v, a.v, rtol=0, atol=1e-10 * np.abs(a.v).max())
+    assert not b.hist_ft.flags.writeable  # a host copy: assign to change the device's
+
+
 def test_running_a_case_imports_no_gpu_code_and_no_file_readers():
     # a CPU install stays as it is: the CUDA backend, meshes, NRRD and the image readers load
     # only when a command needs them

@@ -11,6 +11,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..errors import InputError
 from ..precision import REAL
 from ..threads import threads_for
 from . import broad_phase, contacts, damping
@@ -192,6 +193,9 @@ class DemSolver:
         """(mode, coefficient) of the numerical damping now (the settling changes it during a run)."""
         p = self.model.params
         c = float(p.damping_coefficient)
+        if p.damping not in damping.DAMPING_CODES:
+            raise InputError("DemParameters", f"must be one of {tuple(damping.DAMPING_CODES)}, got {p.damping!r}",
+                             field="damping")
         return (damping.DAMPING_CODES[p.damping] if c != 0.0 else 0), c
 
     def advance(self, state: DemState, dt: float, n_sub: int, external_force=None, external_torque=None) -> DemState:

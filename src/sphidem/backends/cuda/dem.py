@@ -11,7 +11,9 @@ or a read of ``state.hist_ft`` / ``state.wall_ft``.
 
 **Candidate pairs** are found on the host once per advance (18 grains: microseconds), with the
 bounding radii enlarged by a skin that no pair can close within the advance: 4 × the fastest
-surface speed |v| + |ω| R times the advance's length, at least 5 % of the smallest radius. A
+surface speed |v| + |ω| R times the advance's length, at least 5 % of the smallest radius; a
+pair touching at the end of the advance that was not a candidate (grains accelerating from rest)
+sends the advance back to its start with a 4× wider skin. A
 candidate whose spheres do not overlap gives exactly no force and keeps its springs at zero (a
 node outside the other grain's sphere is never in contact), so the superset changes nothing:
 the results are the CPU's to round-off. When the list changes, the springs of the pairs that stay
@@ -120,7 +122,9 @@ class CudaDemState(DemState):
     def _get(self, name):
         d = self.__dict__
         if d.get(f"_h_{name}") is None:
-            d[f"_h_{name}"] = d[f"d_{name}"].copy_to_host()
+            host = d[f"d_{name}"].copy_to_host()
+            host.setflags(write=False)  # an in-place write would not reach the device: assign instead
+            d[f"_h_{name}"] = host
         return d[f"_h_{name}"]
 
     def springs_moved(self):
@@ -144,8 +148,8 @@ class CudaDemState(DemState):
             new.__dict__[f"_h_{name}"] = self.__dict__[f"_h_{name}"]
         return new
 
-    def restore(self, other: "CudaDemState") -> None:
-        self.__dict__.update(other.copy().__dict__)
+    def restore(self, other: DemState) -> None:
+        self.__dict__.update(CudaDemState.of(other).copy().__dict__)
 
 
 class CudaDemSolver(DemSolver):
@@ -170,17 +174,19 @@ class CudaDemSolver(DemSolver):
                      (("rot", (g, 3, 3)), ("node_world", (n, 3)), ("wall_force", (g, 3)), ("wall_torque", (g, 3)),
                       ("wall_overlap", g), ("force", (g, 3)), ("torque", (g, 3)))}
         self._pairs_host = None
+        self.retries = 0
+        """advances redone with a wider skin (a contact the candidates missed)"""
 
     def step(self, state, dt=None, external_force=None, external_torque=None):
         return self.advance(state, self.dt if dt is None else float(dt), 1, external_force, external_torque)
 
-    def _pair_list(self, state, span):
+    def _pair_list(self, state, span, widen=1.0):
         """Candidates for an advance of ``span`` seconds (the module text), on the device."""
         m = self.model
         r = m.grain_radius
         speed = float(np.max(np.linalg.norm(state.v, axis=1) + np.linalg.norm(state.omega, axis=1) * r,
                              initial=0.0))
-        skin = max(SKIN_SPEED * speed * span, SKIN_MIN * float(r.min(initial=0.0)))
+        skin = widen * max(SKIN_SPEED * speed * span, SKIN_MIN * (float(r.min()) if r.size else 0.0))
         pairs = broad_phase.candidate_pairs(state.x, r + 0.5 * skin)
         if not (pairs.shape == state.pairs.shape and np.array_equal(pairs, state.pairs)):
             sizes = (m.grain_node_start[pairs[:, 0] + 1] - m.grain_node_start[pairs[:, 0]]
@@ -210,9 +216,24 @@ class CudaDemSolver(DemSolver):
         back to ``state`` at the end."""
         if not isinstance(state, CudaDemState):
             raise TypeError("CudaDemSolver steps a CudaDemState (CudaDemState.of(state))")
-        m, p, d, b = self.model, self.model.params, self._d, self._buf
         dt = float(dt)
-        n_pairs = self._pair_list(state, dt * n_sub)
+        saved = state.copy()
+        for widen in (1.0, 4.0, 16.0, 64.0):
+            n_pairs = self._pair_list(state, dt * n_sub, widen)
+            self._substeps(state, dt, n_sub, n_pairs, external_force, external_torque)
+            # a pair that touches at the end but was not a candidate was missed for part of the
+            # advance (grains accelerated from rest, say): again from the start, a wider skin
+            now = broad_phase.candidate_pairs(state.x, self.model.grain_radius)
+            if _subset(now, self._pairs_host):
+                break
+            state.restore(saved)
+            self.retries += 1
+        else:
+            raise RuntimeError("the DEM's candidate pairs missed a contact even with a 64× skin")
+        return state
+
+    def _substeps(self, state, dt, n_sub, n_pairs, external_force, external_torque):
+        m, p, d, b = self.model, self.model.params, self._d, self._buf
         pd = self._pd
         g = m.n_grains
         pose = {k: cuda.to_device(np.ascontiguousarray(getattr(state, k), REAL)) for k in ("x", "v", "q", "L", "omega")}
@@ -252,4 +273,11 @@ class CudaDemSolver(DemSolver):
         self.report = StepReport(max_overlap=float(max(self.pair_overlap.max(initial=0.0),
                                                        self.wall_overlap.max(initial=0.0))),
                                  contact_nodes=int(pd["pnodes"].copy_to_host()[:n_pairs].sum()), pairs=int(n_pairs))
-        return state
+
+
+def _subset(pairs, candidates):
+    """Whether every row of ``pairs`` (P, 2) is a row of ``candidates``."""
+    if pairs.shape[0] == 0:
+        return True
+    g = int(max(pairs.max(), candidates.max(initial=0))) + 1
+    return bool(np.isin(pairs[:, 0] * g + pairs[:, 1], candidates[:, 0] * g + candidates[:, 1]).all())
