@@ -9,14 +9,14 @@
 #     bring at most 16 MB, so a later device call starts it again).
 # Writes at most 8 files under $OUT (or ./gpu-out): the log and the pack run's tables and plot.
 # GPU_CHECK_SIM=1 runs the same steps here in numba's CUDA simulator on tiny sizes (the script's
-# own test; no figure from it means anything).
+# own test; no figure from it means anything; GPU_CHECK_BUDGET=S shortens its pack run).
 set -uo pipefail
 OUT=${OUT:-gpu-out}
 mkdir -p "$OUT"
 T0=$(date +%s)
 left() { echo $(( ${1:-480} - ($(date +%s) - T0) )); }
 SIM=${GPU_CHECK_SIM:-0}
-if [ "$SIM" = 1 ]; then DP=(0.15 0.12 0.06 0.04); STEPS=(1 1 1 1); PY=${PY:-.venv/bin/python}; BUDGET=1500; F=6
+if [ "$SIM" = 1 ]; then DP=(0.15 0.12 0.06 0.04); STEPS=(1 1 1 1); PY=${PY:-.venv/bin/python}; BUDGET=${GPU_CHECK_BUDGET:-1500}; F=6
 else DP=(0.006 0.0018 0.006 0.005); STEPS=(50 20 3 20); PY=${PY:-python3}; BUDGET=470; F=1; fi
 export PYTHONUNBUFFERED=1 NUMBA_ENABLE_CUDASIM=$SIM PYTHONPATH="$PWD/src"
 if ls .whl/*.whl >/dev/null 2>&1; then

@@ -14,21 +14,14 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from sphidem.sph import hydrostatic_case, probe_pressure  # noqa: E402
+from sphidem.validation.hydrostatic import still_water_profile  # noqa: E402
 
 HERE = Path(__file__).parent
 
 
 def profile(bc):
-    s = hydrostatic_case(0.01, size=(0.1, 0.05, 0.12), depth=0.1, boundary=bc).system
-    z = np.linspace(0.005, 0.095, 19)
-    pts = np.c_[np.full_like(z, 0.05), np.full_like(z, 0.025), z]
-    acc = []
-    while s.t < 0.3:
-        s.step()
-        if s.t > 0.2:
-            acc.append(probe_pressure(s, pts))
-    d = np.c_[z, np.mean(acc, axis=0), 1000 * 9.81 * (0.1 - z)]
+    z, p, _ = still_water_profile(0.01, bc)
+    d = np.c_[z, p, 1000 * 9.81 * (0.1 - z)]
     np.savetxt(HERE / f"hydrostatic_{bc}.csv", d, delimiter=",", header=f"hydrostatic tank 0.1x0.05 m, H=0.1 m, "
                f"dp=0.01 m, {bc}, mean over t in (0.2, 0.3] s\nz_m,p_sim_Pa,p_ref_Pa", comments="# ")
     return d

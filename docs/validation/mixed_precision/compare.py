@@ -22,8 +22,8 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from sphidem.sph import hydrostatic_case, probe_pressure  # noqa: E402
 from sphidem.validation import lobovsky  # noqa: E402
+from sphidem.validation.hydrostatic import still_water_profile  # noqa: E402
 from sphidem.validation.runs import simulate  # noqa: E402
 
 HERE = Path(__file__).parent
@@ -32,15 +32,7 @@ DP_STILL, DP_LOBOVSKY = 0.005, 0.02
 
 
 def still_profile(boundary, precision):
-    s = hydrostatic_case(DP_STILL, size=(0.1, 0.05, 0.12), depth=H, boundary=boundary, precision=precision).system
-    z = np.linspace(0.005, 0.095, 19)
-    pts = np.c_[np.full_like(z, 0.05), np.full_like(z, 0.025), z]
-    acc = []
-    while s.t < 0.3:
-        s.step()
-        if s.t > 0.2:
-            acc.append(probe_pressure(s, pts))
-    return z, np.mean(acc, axis=0), s.n_steps
+    return still_water_profile(DP_STILL, boundary, precision=precision)
 
 
 def lobovsky_run(precision, runs):

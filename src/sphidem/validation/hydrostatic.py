@@ -11,6 +11,22 @@ from .table import Row
 TOLERANCE = 0.02  # WCSPH at 10 particles of depth: DualSPHysics' still-water pressures are within ~1-2 %
 
 
+def still_water_profile(dp, boundary="dbc", size=(0.1, 0.05, 0.12), depth=0.1, t_from=0.2, t_to=0.3, **overrides):
+    """Pressure (Pa) at 19 heights z = 5-95 % of ``depth`` on the tank's centre line, averaged over
+    ``t_from`` < t ≤ ``t_to`` s of still water: (z (19,) m, p (19,) Pa, steps taken)."""
+    from ..sph import hydrostatic_case, probe_pressure
+
+    s = hydrostatic_case(dp, size=size, depth=depth, boundary=boundary, **overrides).system
+    z = np.linspace(0.05, 0.95, 19) * depth
+    pts = np.c_[np.full_like(z, 0.5 * size[0]), np.full_like(z, 0.5 * size[1]), z]
+    acc = []
+    while s.t < t_to:
+        s.step()
+        if s.t > t_from:
+            acc.append(probe_pressure(s, pts))
+    return z, np.mean(acc, axis=0), s.n_steps
+
+
 def run(dp, out, runs, quick=False, threads=None):
     rd = run_dir(runs, dp, quick)
     case, summary = simulate("hydrostatic", dp=dp, run_dir=rd, threads=threads)
