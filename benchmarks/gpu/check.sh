@@ -27,7 +27,7 @@ fi
   [ "$SIM" = 1 ] || nvidia-smi --query-gpu=name,memory.total,driver_version --format=csv
   $PY -c "import numba, numba_cuda, numpy; print('numba', numba.__version__, 'numba-cuda', numba_cuda.__version__, 'numpy', numpy.__version__)"
   echo "== (a) kernels to PTX, then the agreement tests on the GPU"
-  NUMBA_ENABLE_CUDASIM=0 timeout 120 $PY -m sphidem.backends.cuda.ptx_check --cc 9.0 | tail -2
+  NUMBA_ENABLE_CUDASIM=0 timeout 120 $PY -m sphidem.backends.cuda.ptx_check --cc 9.0 | grep -E "pass|rates|^dem|rror" 
   [ "$SIM" = 1 ] || timeout 240 $PY -m pytest -q -p no:cacheprovider tests/test_backend_cuda.py 2>&1 | tail -8
   echo "== (b) dam break: GPU 125 000, GPU ~4.6 M (float64, mixed), CPU 16 threads 125 000 (fluid particle-steps/s)"
   timeout $((120 * F)) $PY benchmarks/bench_sph_dambreak.py --backend cuda --dp ${DP[0]} --steps ${STEPS[0]} --warmup 1 | head -1
