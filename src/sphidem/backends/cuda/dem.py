@@ -1,8 +1,9 @@
 """The DEM sub-steps on the device: :class:`CudaDemSolver` and :class:`CudaDemState`.
 
 One DEM step is the CPU's (:class:`sphidem.dem.solver.DemSolver`) as kernels over the same plain
-bodies: the rotation matrices and node positions per grain, the node-to-level-set contacts per
-candidate pair (both directions, tangential springs per node), the walls per grain, the loads
+bodies: the rotation matrices and node positions per grain, the level-set lookup of every node of
+every candidate pair (both directions) with a thread each, then per pair the sums over its nodes
+in node order with their tangential springs and the dashpot, the walls per grain, the loads
 gathered per grain in a fixed order, gravity, the external loads and the damping, and
 Newton–Euler. An :meth:`~CudaDemSolver.advance` of n sub-steps uploads the poses (a few numbers
 per grain) once and downloads them once; the contact histories (a spring per node and pair, per
@@ -33,7 +34,9 @@ from .compiler import gpu
 
 _rotation_body = gpu(rigid_motion.rotation_body)
 _node_positions_body = gpu(contacts.node_positions_body)
-_pair_body = gpu(contacts.pair_body)
+_pair_slot = gpu(contacts.pair_slot)
+_node_overlap = gpu(contacts.node_overlap)
+_pair_loads = gpu(contacts.pair_loads)
 _wall_body = gpu(contacts.wall_body)
 _gather_body = gpu(contacts.gather_body)
 _loads_body = gpu(damping.grain_loads_body)
@@ -60,16 +63,26 @@ def node_positions(x, rot, grain_shape, grain_node_start, node_start, nodes, out
 
 
 @cuda.jit
-def pair_forces(pairs, hist_start, x, v, omega, rot, mass, radius, grain_shape, grain_node_start,
-                node_start, node_area, node_world, phi_flat, phi_start, phi_dims, phi_origin, phi_inv_h,
-                tmp_delta, tmp_n, hist_ft, kn, kt, per_area, zeta_table, mu, dt,
+def slot_overlaps(pairs, hist_start, x, rot, radius, grain_shape, grain_node_start, node_world, phi_flat,
+                  phi_start, phi_dims, phi_origin, phi_inv_h, tmp_delta, tmp_n):
+    """One thread per history slot (pair, node): the level-set lookups, the costly part."""
+    k = cuda.grid(1)
+    if k < hist_start[pairs.shape[0]]:
+        p, a, b, n = _pair_slot(k, pairs, hist_start, grain_node_start)
+        _node_overlap(a, b, n, x, rot, radius, grain_shape, grain_node_start, node_world, phi_flat, phi_start,
+                      phi_dims, phi_origin, phi_inv_h, k, tmp_delta, tmp_n)
+
+
+@cuda.jit
+def pair_forces(pairs, hist_start, x, v, omega, mass, grain_shape, grain_node_start, node_start, node_area,
+                node_world, tmp_delta, tmp_n, hist_ft, kn, kt, per_area, zeta_table, mu, dt,
                 out_force_j, out_torque_i, out_torque_j, out_max_overlap, out_nodes):
+    """One thread per pair: the sums over its nodes in node order, springs and dashpot."""
     p = cuda.grid(1)
     if p < pairs.shape[0]:
-        _pair_body(p, pairs, hist_start, x, v, omega, rot, mass, radius, grain_shape, grain_node_start,
-                   node_start, node_area, node_world, phi_flat, phi_start, phi_dims, phi_origin, phi_inv_h,
-                   tmp_delta, tmp_n, hist_ft, kn, kt, per_area, zeta_table, mu, dt,
-                   out_force_j, out_torque_i, out_torque_j, out_max_overlap, out_nodes)
+        _pair_loads(p, pairs, hist_start, x, v, omega, mass, grain_shape, grain_node_start, node_start,
+                    node_area, node_world, tmp_delta, tmp_n, hist_ft, kn, kt, per_area, zeta_table, mu, dt,
+                    out_force_j, out_torque_i, out_torque_j, out_max_overlap, out_nodes)
 
 
 @cuda.jit
@@ -235,6 +248,7 @@ class CudaDemSolver(DemSolver):
     def _substeps(self, state, dt, n_sub, n_pairs, external_force, external_torque):
         m, p, d, b = self.model, self.model.params, self._d, self._buf
         pd = self._pd
+        n_slots = int(state.hist_start[-1])
         g = m.n_grains
         pose = {k: cuda.to_device(np.ascontiguousarray(getattr(state, k), REAL)) for k in ("x", "v", "q", "L", "omega")}
         ext_f = cuda.to_device(np.ascontiguousarray(self._zeros if external_force is None else external_force, REAL))
@@ -247,10 +261,13 @@ class CudaDemSolver(DemSolver):
             node_positions[bg, THREADS](pose["x"], b["rot"], d["grain_shape"], d["grain_node_start"], d["node_start"],
                                         d["nodes"], b["node_world"])
             if n_pairs:
+                slot_overlaps[blocks(n_slots), THREADS](
+                    pd["pairs"], pd["hist_start"], pose["x"], b["rot"], d["radius"], d["grain_shape"],
+                    d["grain_node_start"], b["node_world"], d["phi_flat"], d["phi_start"], d["phi_dims"],
+                    d["phi_origin"], d["phi_inv_h"], pd["tmp_delta"], pd["tmp_n"])
                 pair_forces[blocks(n_pairs), THREADS](
-                    pd["pairs"], pd["hist_start"], pose["x"], pose["v"], pose["omega"], b["rot"], d["mass"], d["radius"],
-                    d["grain_shape"], d["grain_node_start"], d["node_start"], d["node_area"], b["node_world"],
-                    d["phi_flat"], d["phi_start"], d["phi_dims"], d["phi_origin"], d["phi_inv_h"], pd["tmp_delta"],
+                    pd["pairs"], pd["hist_start"], pose["x"], pose["v"], pose["omega"], d["mass"], d["grain_shape"],
+                    d["grain_node_start"], d["node_start"], d["node_area"], b["node_world"], pd["tmp_delta"],
                     pd["tmp_n"], state.d_hist_ft, p.kn, p.kt, bool(p.per_area), d["zeta"], p.friction, dt,
                     pd["pf"], pd["pti"], pd["ptj"], pd["pover"], pd["pnodes"])
             wall_forces[bg, THREADS](pose["x"], pose["v"], pose["omega"], d["mass"], d["grain_shape"],
