@@ -37,7 +37,7 @@ from ..backends.compile import plain
 from ..backends.cpu.compiler import cpu
 from ..physics.contact import contact_dashpot, node_force
 from ..physics.levelset import phi_grad_flat
-from ..precision import JIT, JIT_PARALLEL
+from ..precision import JIT, JIT_PARALLEL, REAL
 from .restitution import zeta_at
 
 
@@ -484,3 +484,15 @@ def carry_history(old_pairs, old_start, old_ft, new_pairs, new_start, new_ft, n_
             for s in range(size):
                 for c in range(3):
                     new_ft[new_start[p] + s, c] = old_ft[old_start[o] + s, c]
+
+
+def history_for(pairs, state, grain_node_start, n_grains):
+    """(hist_start (P + 1,), hist_ft (H, 3)) of the sorted pair list ``pairs``: a block of slots
+    per pair, one per node of both grains, with the springs of the pairs already in ``state``
+    carried over and the others at zero."""
+    sizes = (grain_node_start[pairs[:, 0] + 1] - grain_node_start[pairs[:, 0]]
+             + grain_node_start[pairs[:, 1] + 1] - grain_node_start[pairs[:, 1]])
+    hist_start = np.concatenate([[0], np.cumsum(sizes)]).astype(np.int64)
+    hist_ft = np.empty((int(hist_start[-1]), 3), REAL)
+    carry_history(state.pairs, state.hist_start, state.hist_ft, pairs, hist_start, hist_ft, n_grains)
+    return hist_start, hist_ft

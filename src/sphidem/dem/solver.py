@@ -135,12 +135,7 @@ class DemSolver:
                                 self.node_world)
         # broad phase and history carried over
         pairs = broad_phase.candidate_pairs(state.x, m.grain_radius)
-        sizes = (m.grain_node_start[pairs[:, 0] + 1] - m.grain_node_start[pairs[:, 0]]
-                 + m.grain_node_start[pairs[:, 1] + 1] - m.grain_node_start[pairs[:, 1]])
-        hist_start = np.concatenate([[0], np.cumsum(sizes)]).astype(np.int64)
-        hist_ft = np.empty((int(hist_start[-1]), 3), REAL)
-        contacts.carry_history(state.pairs, state.hist_start, state.hist_ft, pairs, hist_start, hist_ft,
-                               m.n_grains)
+        hist_start, hist_ft = contacts.history_for(pairs, state, m.grain_node_start, m.n_grains)
         n_slots = hist_ft.shape[0]
         tmp_delta = np.empty(n_slots, REAL)
         tmp_n = np.empty((n_slots, 3), REAL)

@@ -404,7 +404,11 @@ class FluidSystem:
         if self.n_steps % int(self.params.resort_every) == 0:
             self.resort_fluid()
         self._t_step = time.perf_counter()
-        self._at_n = (self.fluid_x.copy(), self.fluid_v.copy(), self.fluid_rho.copy(), self.bound_rho.copy())
+        self._at_n = self._state_at_n()
+
+    def _state_at_n(self):
+        """Copies of (r, v, ρ, ρ_b), the state the corrector starts from again."""
+        return self.fluid_x.copy(), self.fluid_v.copy(), self.fluid_rho.copy(), self.bound_rho.copy()
 
     def predictor(self):
         """Forces at n, the time step from them, and the state to n + ½; returns dt (s)."""

@@ -21,8 +21,6 @@ the results are the CPU's to round-off. When the list changes, the springs of th
 are carried over (:func:`sphidem.dem.contacts.carry_history`, on a host copy).
 """
 
-import math
-
 import numpy as np
 from numba import cuda
 
@@ -201,15 +199,10 @@ class CudaDemSolver(DemSolver):
                              initial=0.0))
         skin = widen * max(SKIN_SPEED * speed * span, SKIN_MIN * (float(r.min()) if r.size else 0.0))
         pairs = broad_phase.candidate_pairs(state.x, r + 0.5 * skin)
-        if not (pairs.shape == state.pairs.shape and np.array_equal(pairs, state.pairs)):
-            sizes = (m.grain_node_start[pairs[:, 0] + 1] - m.grain_node_start[pairs[:, 0]]
-                     + m.grain_node_start[pairs[:, 1] + 1] - m.grain_node_start[pairs[:, 1]])
-            start = np.concatenate([[0], np.cumsum(sizes)]).astype(np.int64)
-            ft = np.empty((int(start[-1]), 3), REAL)
-            contacts.carry_history(state.pairs, state.hist_start, state.hist_ft, pairs, start, ft, m.n_grains)
+        if not np.array_equal(pairs, state.pairs):
+            start, ft = contacts.history_for(pairs, state, m.grain_node_start, m.n_grains)
             state.pairs, state.hist_start, state.hist_ft = pairs, start, ft
-        if self._pairs_host is None or not (pairs.shape == self._pairs_host.shape
-                                            and np.array_equal(pairs, self._pairs_host)):
+        if self._pairs_host is None or not np.array_equal(pairs, self._pairs_host):
             by_i, by_j_start, by_j = contacts.pair_index(pairs, m.n_grains)
             n = max(pairs.shape[0], 1)
             self._pd = {"pairs": cuda.to_device(pairs if pairs.size else np.zeros((1, 2), np.int64)),

@@ -12,8 +12,6 @@ Bodies (grains) move their boundary particles on the device (:mod:`.coupling`); 
 ``bound`` is then copied back when read.
 """
 
-import time
-
 import numpy as np
 from numba import cuda
 
@@ -250,17 +248,14 @@ class CudaFluidSystem(FluidSystem):
                                      _max(visc, init=0.0))
 
     # the step's four parts (FluidSystem.step) on device arrays
-    def begin_step(self):
-        if self.n_steps % int(self.params.resort_every) == 0:
-            self.resort_fluid()
-        self._t_step = time.perf_counter()
+    def _state_at_n(self):
         d = self._d
         n, m = self.n_fluid, self.n_bound
-        self._at_n = at_n = (self._buf("x0", (n, 3)), self._buf("v0", (n, 3)), self._buf("rho_n", n),
-                             self._buf("brho_n", m))
+        at_n = (self._buf("x0", (n, 3)), self._buf("v0", (n, 3)), self._buf("rho_n", n), self._buf("brho_n", m))
         for buf, name in zip(at_n, ("fluid_x", "fluid_v", "fluid_rho", "bound_rho")):
             if buf.size:
                 buf.copy_to_device(d[name])
+        return at_n
 
     def predictor(self):
         d, p = self._d, self.params
