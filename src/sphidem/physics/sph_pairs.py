@@ -15,7 +15,6 @@ The functions return the pair's contribution without the factors common to all p
 """
 
 from ..backends.compile import plain
-from ..precision import real
 
 
 @plain(options="pairs")
@@ -73,11 +72,3 @@ def diffusion_pair(d_rho, rho_h, fr, r2, inv_e, vol_b):
     only four digits), ``rho_h`` = ρ^H_ab, ``inv_e`` = 1/(r² + η²)."""
     return (d_rho - rho_h) * (-fr * r2) * inv_e * vol_b
 
-
-@plain(options="pairs")
-def pair_constants(h, a_d, mass, eta2, alpha, c0, nu):
-    """The pair loops' constants in the pair arithmetic's type (:func:`sphidem.precision.real`):
-    h, m, η², α, c0, ν, (2h)², 1/h and −5 a_D/h² (F(r) of :func:`~sphidem.physics.kernel.wendland_f_near`)."""
-    hr = real(h)
-    return (hr, real(mass), real(eta2), real(alpha), real(c0), real(nu), 4.0 * hr * hr, 1.0 / hr,
-            real(-5.0 * a_d / (h * h)))

@@ -62,7 +62,7 @@ from ..backends.compile import plain
 from ..backends.cpu.compiler import cpu, cpu_mixed
 from ..physics.kernel import wendland_f_near, wendland_wf_near
 from ..physics.mdbc import linear_extrapolation, solve4
-from ..physics.sph_pairs import continuity_pair, momentum_pair, pair_constants
+from ..physics.sph_pairs import continuity_pair, momentum_pair
 from ..precision import INDEX, JIT_PAIRS_PARALLEL, REAL, real, wide
 from .cell_walk import REACH, block_empty, cell_coords, cell_range, row_window
 from .columns import position_columns
@@ -302,7 +302,15 @@ def boundary_body(b, bx, bv, brho, bp, bwet, p_wet, fcol, fmass,
     inv_b = 1.0 / rhob
     prb = real(bp[b])
     wet = real(bwet[b])
-    hr, mass_f, eta2r, alpha_r, c0_r, nu_r, r2max, inv_h, f_coef = pair_constants(h, a_d, fmass, eta2, alpha, c0, nu)
+    hr = real(h)
+    mass_f = real(fmass)
+    eta2r = real(eta2)
+    alpha_r = real(alpha)
+    c0_r = real(c0)
+    nu_r = real(nu)
+    r2max = 4.0 * hr * hr
+    inv_h = 1.0 / hr
+    f_coef = real(-5.0 * a_d / (h * h))
     ax = wide(0.0)
     ay = wide(0.0)
     az = wide(0.0)

@@ -37,7 +37,7 @@ from ..backends.cpu.compiler import cpu, cpu_mixed
 from ..physics.eos import floored_pressure
 from ..physics.kernel import wendland_f_near
 from ..physics.sph_pairs import (continuity_pair, diffusion_pair, hydrostatic_density_series,
-                                 momentum_pair, pair_constants)
+                                 momentum_pair)
 from ..precision import JIT_PAIRS, JIT_PAIRS_PARALLEL, bits_float, float_bits, real, wide
 from .cell_walk import REACH, cell_range, row_window
 
@@ -81,13 +81,21 @@ def fluid_body(k, fcol, f_order, fmass, bcol, bwet, p_wet, bmass,
     rhoi = real(rho_held)
     pri = real(fpr[k])
     pressed = fpr[k] > p_wet  # every boundary neighbour acts with its pressure (see boundary.py)
-    hr, mass_f, eta2r, alpha_r, c0_r, nu_r, r2max, inv_h, f_coef = pair_constants(h, a_d, fmass, eta2, alpha, c0, nu)
+    hr = real(h)
+    mass_f = real(fmass)
     mass_b = real(bmass)
+    eta2r = real(eta2)
+    alpha_r = real(alpha)
+    c0_r = real(c0)
+    nu_r = real(nu)
     rho0_r = real(rho0)
     inv_i = 1.0 / rhoi
     vol_i = mass_f * inv_i  # m_f/ρ_f of the DBC wall's continuity term
+    r2max = 4.0 * hr * hr
     gmag = math.sqrt(gx * gx + gy * gy + gz * gz)
     k_hyd = real(rho0 * gmag / b_tait)  # u = k_hyd dz in the Fourtakas term
+    inv_h = 1.0 / hr
+    f_coef = real(-5.0 * a_d / (h * h))
     ax = wide(0.0)
     ay = wide(0.0)
     az = wide(0.0)
