@@ -46,7 +46,7 @@ def worker(dp, steps, warmup, boundary, backend="cpu", precision="float64"):
                           "device": name.decode() if isinstance(name, bytes) else str(name),
                           "n_fluid": s.n_fluid, "n_boundary": s.n_bound, "steps": steps, "wall_s": wall,
                           "particle_steps_per_s": s.n_fluid * steps / wall, "split_s": {}, "boundary": boundary,
-                          "dp": dp, "precision": precision, "max_v": float(np.abs(s.fluid_v).max())}))
+                          "dp": dp, "precision": precision, "max_v": float(np.abs(s.state.fluid_v).max())}))
         return
     # where the time goes: wrap the parts of one force evaluation
     timers = {"cell_lists": 0.0, "mdbc": 0.0, "pressure": 0.0, "fluid_pass": 0.0,
@@ -60,12 +60,13 @@ def worker(dp, steps, warmup, boundary, backend="cpu", precision="float64"):
             return r
         return wrapper
 
-    import sphidem.sph.system as system_mod
-    system_mod.build_cell_list = timed("cell_lists", build_cell_list)
-    s._mdbc = timed("mdbc", s._mdbc)
-    s._pressure = timed("pressure", s._pressure)
-    s._fluid_pass = timed("fluid_pass", s._fluid_pass)
-    s._bpass = timed("boundary_pass", s._bpass)
+    import sphidem.backends.cpu.fluid as cpu_fluid
+    cpu_fluid.build_cell_list = timed("cell_lists", build_cell_list)
+    b = s.backend
+    b._mdbc = timed("mdbc", b._mdbc)
+    b._pressure = timed("pressure", b._pressure)
+    b._fluid_pass = timed("fluid_pass", b._fluid_pass)
+    b._bpass = timed("boundary_pass", b._bpass)
     t0 = time.perf_counter()
     for _ in range(steps):
         s.step()
@@ -76,7 +77,7 @@ def worker(dp, steps, warmup, boundary, backend="cpu", precision="float64"):
                       "n_boundary": s.n_bound, "steps": steps, "wall_s": wall,
                       "particle_steps_per_s": s.n_fluid * steps / wall,
                       "split_s": timers, "boundary": boundary, "dp": dp, "precision": precision,
-                      "max_v": float(np.abs(s.fluid_v).max())}))
+                      "max_v": float(np.abs(s.state.fluid_v).max())}))
 
 
 def main():

@@ -21,8 +21,8 @@ import time
 def worker(case, steps, warmup, sets):
     import numba
 
+    import sphidem.backends.cpu.fluid as cpu_fluid
     import sphidem.sph.integrator as integrator
-    import sphidem.sph.system as system
     from sphidem.run import simulation
 
     timers = {}
@@ -43,11 +43,11 @@ def worker(case, steps, warmup, sets):
     run.run(max_steps=warmup)
     f = run.fluid
     if f is not None:
-        wrap(system, "build_cell_list", "cell lists")
-        wrap(system, "pack_columns", "pack columns")
+        wrap(cpu_fluid, "build_cell_list", "cell lists")
+        wrap(cpu_fluid, "pack_columns", "pack columns")
         for attr, label in (("_pressure", "pressure"), ("_mdbc", "mDBC"), ("_fluid_pass", "fluid pass"),
                             ("_bpass", "boundary pass")):
-            wrap(f, attr, label)
+            wrap(f.backend, attr, label)
         wrap(f, "body_loads", "fluid load on grains")
         wrap(integrator, "time_step", "time step")
         wrap(f, "check_finite", "NaN check")

@@ -27,14 +27,14 @@ def dump(case, steps, out, sets):
     arrays = {"steps": np.array(run.steps), "t": np.array(run.t)}
     f = run.fluid
     if f is not None:
-        order = np.argsort(f.fluid_id)
+        order = np.argsort(f.state.fluid_id)
         for name in ("fluid_x", "fluid_v", "fluid_rho", "fluid_id"):
-            arrays[name] = getattr(f, name)[order]
-        border = np.argsort(f.bound_id)
-        arrays["bound_x"] = f.bound.x[border]
-        arrays["bound_v"] = f.bound.v[border]
-        arrays["bound_rho"] = f.bound_rho[border]
-        arrays["bound_acc"] = f.bound_acc[border]
+            arrays[name] = getattr(f.state, name)[order]
+        border = np.argsort(f.state.bound_id)
+        arrays["bound_x"] = f.state.bound.x[border]
+        arrays["bound_v"] = f.state.bound.v[border]
+        arrays["bound_rho"] = f.state.bound_rho[border]
+        arrays["bound_acc"] = f.state.bound_acc[border]
     if run.state is not None:
         for name in ("x", "q", "v", "omega"):
             if hasattr(run.state, name):

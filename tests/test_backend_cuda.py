@@ -125,7 +125,7 @@ def test_the_device_cell_list_is_the_cpu_counting_sort():
     np.testing.assert_array_equal(d_order.copy_to_host(), order)
 
 
-def _tiny_tank(cls, boundary, precision="float64"):
+def _tiny_tank(backend, boundary, precision="float64"):
     """12 fluid particles in a 3 × 2 × 4 cm tank with two wall layers (h = dp: the fewest
     boundary particles, so that the simulator takes seconds), moving, one behind the floor."""
     p = replace(cases._params(0.01, {}), boundary=boundary, hdp=1.0, precision=precision)
@@ -135,31 +135,30 @@ def _tiny_tank(cls, boundary, precision="float64"):
     v = np.random.default_rng(4).normal(0.0, 0.3, fluid.shape)
     fluid[0, 2] = -0.0004  # behind the floor: the tank's planes put it back
     v[0, 2] = -0.5
-    return cls(params=p, fluid_x=fluid, fluid_v=v, bound=walls, domain_lo=np.full(3, -0.03),
-               domain_hi=size + 0.03, tank_size=size)
+    return FluidSystem.build(p, fluid, walls, np.full(3, -0.03), size + 0.03, fluid_v=v, tank_size=size,
+                             backend=backend)
 
 
 @pytest.mark.parametrize("boundary", ["dbc", "mdbc"])
 def test_steps_on_the_device_equal_the_cpu(boundary):
-    from sphidem.backends.cuda.fluid import CudaFluidSystem
 
-    a = _tiny_tank(FluidSystem, boundary)
-    b = _tiny_tank(CudaFluidSystem, boundary)
+    a = _tiny_tank("cpu", boundary)
+    b = _tiny_tank("cuda", boundary)
     for _ in range(2):
         da, db = a.step(), b.step()
         assert db == pytest.approx(da, rel=1e-13)
-    fa, fb = np.argsort(a.fluid_id), np.argsort(b.fluid_id)
-    ba, bb = np.argsort(a.bound_id), np.argsort(b.bound_id)
-    np.testing.assert_array_equal(a.fluid_id[fa], b.fluid_id[fb])
-    np.testing.assert_allclose(b.fluid_x[fb], a.fluid_x[fa], rtol=0, atol=1e-16)
-    vmax = np.abs(a.fluid_v).max()
-    np.testing.assert_allclose(b.fluid_v[fb], a.fluid_v[fa], rtol=0, atol=1e-12 * vmax)
-    np.testing.assert_allclose(b.fluid_rho[fb], a.fluid_rho[fa], rtol=1e-13)
-    np.testing.assert_allclose(b.bound_rho[bb], a.bound_rho[ba], rtol=1e-13)
-    assert a.penetration["wall_corrections"] >= 1  # the particle behind the floor was put back
-    for k, v in a.penetration.items():
-        assert b.penetration[k] == pytest.approx(v, rel=1e-12, abs=1e-18), k
-    assert b.t == pytest.approx(a.t, rel=1e-13)
+    fa, fb = np.argsort(a.state.fluid_id), np.argsort(b.state.fluid_id)
+    ba, bb = np.argsort(a.state.bound_id), np.argsort(b.state.bound_id)
+    np.testing.assert_array_equal(a.state.fluid_id[fa], b.state.fluid_id[fb])
+    np.testing.assert_allclose(b.state.fluid_x[fb], a.state.fluid_x[fa], rtol=0, atol=1e-16)
+    vmax = np.abs(a.state.fluid_v).max()
+    np.testing.assert_allclose(b.state.fluid_v[fb], a.state.fluid_v[fa], rtol=0, atol=1e-12 * vmax)
+    np.testing.assert_allclose(b.state.fluid_rho[fb], a.state.fluid_rho[fa], rtol=1e-13)
+    np.testing.assert_allclose(b.state.bound_rho[bb], a.state.bound_rho[ba], rtol=1e-13)
+    assert a.state.penetration["wall_corrections"] >= 1  # the particle behind the floor was put back
+    for k, v in a.state.penetration.items():
+        assert b.state.penetration[k] == pytest.approx(v, rel=1e-12, abs=1e-18), k
+    assert b.state.t == pytest.approx(a.state.t, rel=1e-13)
 
 
 def test_mixed_precision_steps_on_the_device_equal_the_cpu_to_float32():
@@ -167,29 +166,27 @@ def test_mixed_precision_steps_on_the_device_equal_the_cpu_to_float32():
     2⁻²⁴ ≈ 6e-8: the simulator runs them as NumPy float32, whose sqrt and division round as the
     CPU's but may be evaluated through float64), against the float64 run that they must differ
     from by more than round-off of float64."""
-    from sphidem.backends.cuda.fluid import CudaFluidSystem
 
-    a = _tiny_tank(FluidSystem, "dbc", "mixed")
-    b = _tiny_tank(CudaFluidSystem, "dbc", "mixed")
-    ref = _tiny_tank(FluidSystem, "dbc")
+    a = _tiny_tank("cpu", "dbc", "mixed")
+    b = _tiny_tank("cuda", "dbc", "mixed")
+    ref = _tiny_tank("cpu", "dbc")
     for _ in range(2):
         a.step(), b.step(), ref.step()
-    fa, fb, fr = np.argsort(a.fluid_id), np.argsort(b.fluid_id), np.argsort(ref.fluid_id)
-    vmax = np.abs(a.fluid_v).max()
-    np.testing.assert_allclose(b.fluid_v[fb], a.fluid_v[fa], rtol=0, atol=1e-6 * vmax)
+    fa, fb, fr = np.argsort(a.state.fluid_id), np.argsort(b.state.fluid_id), np.argsort(ref.state.fluid_id)
+    vmax = np.abs(a.state.fluid_v).max()
+    np.testing.assert_allclose(b.state.fluid_v[fb], a.state.fluid_v[fa], rtol=0, atol=1e-6 * vmax)
     # the densities move by ~10 kg/m³ in these two steps: 1e-6 of that
-    np.testing.assert_allclose(b.fluid_rho[fb], a.fluid_rho[fa], rtol=0, atol=1e-5)
-    assert np.abs(a.fluid_v[fa] - ref.fluid_v[fr]).max() > 1e-12 * vmax
+    np.testing.assert_allclose(b.state.fluid_rho[fb], a.state.fluid_rho[fa], rtol=0, atol=1e-5)
+    assert np.abs(a.state.fluid_v[fa] - ref.state.fluid_v[fr]).max() > 1e-12 * vmax
 
 
 def test_the_device_guard_names_a_non_finite_particle():
-    from sphidem.backends.cuda.fluid import CudaFluidSystem
     from sphidem.sph.system import FluidInstabilityError
 
-    b = _tiny_tank(CudaFluidSystem, "dbc")
-    v = b.fluid_v.copy()
+    b = _tiny_tank("cuda", "dbc")
+    v = b.state.fluid_v.copy()
     v[5, 1] = math.nan
-    b.fluid_v = v  # a host assignment goes to the device
+    b.state.fluid_v = v  # a host assignment goes to the device
     with pytest.raises(FluidInstabilityError, match=r"ids \[5\]"):
         b.check_finite()
 
@@ -251,16 +248,15 @@ def test_asking_for_cuda_without_a_gpu_is_one_line_and_exit_2(tmp_path):
 
 
 def test_the_device_exclusion_test_flags_what_the_cpu_flags():
-    from sphidem.backends.cuda.fluid import CudaFluidSystem
 
-    systems = [_tiny_tank(cls, "dbc") for cls in (FluidSystem, CudaFluidSystem)]
+    systems = [_tiny_tank(backend, "dbc") for backend in ("cpu", "cuda")]
     masks = []
     for s in systems:
         assert s.outliers(np.array([0.03, 0.02, 0.04]), True, 0.005, 700.0, 1300.0) == (None, None)
-        x, rho = s.fluid_x.copy(), s.fluid_rho.copy()
+        x, rho = s.state.fluid_x.copy(), s.state.fluid_rho.copy()
         x[3, 0] = 0.0371  # 7.1 mm behind the wall x = 0.03
         rho[7] = 650.0
-        s.fluid_x, s.fluid_rho = x, rho
+        s.state.fluid_x, s.state.fluid_rho = x, rho
         masks.append(s.outliers(np.array([0.03, 0.02, 0.04]), True, 0.005, 700.0, 1300.0))
     for (out_a, dense_a), (out_b, dense_b) in [masks]:
         np.testing.assert_array_equal(out_a, out_b)
@@ -384,21 +380,21 @@ def test_a_coupled_run_on_the_device_equals_the_cpu(tmp_path, grains):
     assert b.steps == a.steps
     for name in ("x", "v", "omega", "q"):
         np.testing.assert_allclose(getattr(b.state, name), getattr(a.state, name), rtol=1e-10, atol=1e-14)
-    fa, fb = np.argsort(a.fluid.fluid_id), np.argsort(b.fluid.fluid_id)
-    np.testing.assert_allclose(b.fluid.fluid_x[fb], a.fluid.fluid_x[fa], rtol=0, atol=1e-15)
-    np.testing.assert_allclose(b.fluid.fluid_v[fb], a.fluid.fluid_v[fa], rtol=0,
-                               atol=1e-10 * np.abs(a.fluid.fluid_v).max())
-    ba, bb = np.argsort(a.fluid.bound_id), np.argsort(b.fluid.bound_id)
-    np.testing.assert_allclose(b.fluid.bound.x[bb], a.fluid.bound.x[ba], rtol=0, atol=1e-15)
+    fa, fb = np.argsort(a.fluid.state.fluid_id), np.argsort(b.fluid.state.fluid_id)
+    np.testing.assert_allclose(b.fluid.state.fluid_x[fb], a.fluid.state.fluid_x[fa], rtol=0, atol=1e-15)
+    np.testing.assert_allclose(b.fluid.state.fluid_v[fb], a.fluid.state.fluid_v[fa], rtol=0,
+                               atol=1e-10 * np.abs(a.fluid.state.fluid_v).max())
+    ba, bb = np.argsort(a.fluid.state.bound_id), np.argsort(b.fluid.state.bound_id)
+    np.testing.assert_allclose(b.fluid.state.bound.x[bb], a.fluid.state.bound.x[ba], rtol=0, atol=1e-15)
     load_a, load_b = a.coupled.fluid_loads(), b.coupled.fluid_loads()
     for u, w in zip(load_a, load_b):
         np.testing.assert_allclose(w, u, rtol=1e-9, atol=1e-12 * np.abs(u).max())
     assert np.all(np.abs(load_a[0]).max(axis=1) > 0)  # the water acts on every grain
-    assert a.fluid.penetration["grain_corrections"] >= 1  # and a particle was put out of one
+    assert a.fluid.state.penetration["grain_corrections"] >= 1  # and a particle was put out of one
     if grains == 2:
         assert a.solver.report.contact_nodes > 0 or a.solver.report.max_overlap > 0  # they touch
-    for k, v in a.fluid.penetration.items():
-        assert b.fluid.penetration[k] == pytest.approx(v, rel=1e-9, abs=1e-15), k
+    for k, v in a.fluid.state.penetration.items():
+        assert b.fluid.state.penetration[k] == pytest.approx(v, rel=1e-9, abs=1e-15), k
 
 
 @pytest.mark.parametrize("damping", ["none", "local"])

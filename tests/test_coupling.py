@@ -73,23 +73,23 @@ def test_momentum_of_fluid_and_grains_changes_only_by_gravity_and_walls(tmp_path
     run = coupled(tmp_path, sphere(2000.0, 0.07) + sphere(1500.0, 0.03).replace("0.06, 0.06", "0.04, 0.08"),
                   wall_loads=True)  # the walls' reaction on the fluid enters the balance
     f, dem, st = run.fluid, run.solver, run.state
-    g = np.asarray(f.gravity)
-    walls = f.bound.body < 0
+    g = np.asarray(f.model.gravity)
+    walls = f.state.bound.body < 0
 
     def momentum():
-        return f.fluid_mass * f.fluid_v.sum(axis=0) + (run.model.grain_mass[:, None] * st.v).sum(axis=0)
+        return f.model.fluid_mass * f.state.fluid_v.sum(axis=0) + (run.model.grain_mass[:, None] * st.v).sum(axis=0)
 
-    m_total = f.fluid_mass * f.n_fluid + run.model.grain_mass.sum()
+    m_total = f.model.fluid_mass * f.n_fluid + run.model.grain_mass.sum()
     p0 = momentum()
     impulse = np.zeros(3)
     for _ in range(60):
         dt = run.coupled.step()
         # corrector forces act over the whole step, on the fluid and (as loads) on the grains
-        wall_on_fluid = -f.bound_mass * f.bound_acc[walls].sum(axis=0)
+        wall_on_fluid = -f.model.bound_mass * f.state.bound_acc[walls].sum(axis=0)
         wall_on_grains = dem.wall_force.sum(axis=0)  # last DEM sub-step; zero while not touching
         impulse += dt * (m_total * g + wall_on_fluid + wall_on_grains)
     dp_total = momentum() - p0
-    scale = m_total * np.linalg.norm(g) * f.t
+    scale = m_total * np.linalg.norm(g) * f.state.t
     np.testing.assert_allclose(dp_total, impulse, atol=1e-9 * scale)
 
 
@@ -138,9 +138,9 @@ def test_pressed_grain_feels_weight_minus_buoyancy(tmp_path, boundary):
     R, rho_s = 0.02, 3000.0
     run = coupled(tmp_path, sphere(rho_s, R + 2e-4), name=f"pressed-{boundary}", t_end=0.3, boundary=boundary)
     reactions = []
-    while run.fluid.t < 0.3:
+    while run.fluid.state.t < 0.3:
         run.coupled.step()
-        if run.fluid.t > 0.15:
+        if run.fluid.state.t > 0.15:
             reactions.append(run.solver.wall_force[0, 2])
     V = 4 / 3 * np.pi * R**3
     expect = (rho_s - 1000.0) * V * 9.81
@@ -178,9 +178,9 @@ def test_grain_on_the_floor_misses_the_pressure_of_one_patch_at_any_depth(tmp_pa
         run = coupled(tmp_path, sphere(3000.0, z, fixed=True), name=f"on-floor-{z}-{depth}", t_end=0.1,
                       H=depth + 0.04, depth=depth, boundary="mdbc")
         loads = []
-        while run.fluid.t < 0.1:
+        while run.fluid.state.t < 0.1:
             run.coupled.step()
-            if run.fluid.t > 0.05:
+            if run.fluid.state.t > 0.05:
                 loads.append(run.coupled.load_force[0, 2])
         return np.mean(loads)
 
@@ -199,9 +199,9 @@ def test_held_grain_feels_archimedes_and_its_weight_rests_on_the_contact(tmp_pat
     grain = box((a, a, a), rho_s, (0.06, 0.06, 0.05)) + "fixed = true\n"
     run = coupled(tmp_path, grain, name="held", t_end=0.1, boundary="mdbc")
     loads = []
-    while run.fluid.t < 0.1:
+    while run.fluid.state.t < 0.1:
         run.coupled.step()
-        if run.fluid.t > 0.05:
+        if run.fluid.state.t > 0.05:
             loads.append(run.coupled.load_force[0].copy())
     load = np.mean(loads, axis=0)
     V = a**3
@@ -223,11 +223,11 @@ def test_floating_box_draft(tmp_path, boundary):
                   L=0.2, H=0.16, depth=0.08, dp=0.01, boundary=boundary)
     zs, levels = [], []
     f = run.fluid
-    while f.t < 0.6:
+    while f.state.t < 0.6:
         run.coupled.step()
-        if f.t > 0.3:
+        if f.state.t > 0.3:
             zs.append(run.state.x[0, 2])
-            x = f.fluid_x
+            x = f.state.fluid_x
             far = np.any(np.abs(x[:, :2] - 0.1) > 0.07, axis=1) & (x[:, 2] > 0.02) & (x[:, 2] < 0.06)
             levels.append(np.mean(x[far, 2] + f.fluid_pressure()[far] / (1000.0 * 9.81)))
     draft = np.mean(levels) - (np.mean(zs) - h / 2)
@@ -262,7 +262,7 @@ def test_covered_ghosts_of_a_box_on_the_floor(tmp_path):
     case, source, scene, run_dir = prepared(tmp_path, box_grain, name="covered", boundary="mdbc")
     case.sph.ghost_in_solid = "particle"
     run = simulation.Run(case, source, scene, run_dir)
-    b, cov = run.fluid.bound, run.coupled.covered
+    b, cov = run.fluid.state.bound, run.coupled.covered
     dp = 0.01
     wall = b.body < 0
     floor1 = wall & (np.abs(b.x[:, 2] + dp / 2) < 1e-9)  # first floor layer, ghost at z = +dp/2
@@ -282,7 +282,7 @@ def test_covered_ghosts_of_a_box_on_the_floor(tmp_path):
     assert not run2.coupled.covered.any()
     for _ in range(5):
         run.coupled.step()
-    assert np.isfinite(run.fluid.fluid_x).all() and run.coupled.covered.sum() >= 16
+    assert np.isfinite(run.fluid.state.fluid_x).all() and run.coupled.covered.sum() >= 16
 
 
 def test_fluid_and_grain_particles_continue_one_lattice(tmp_path):
@@ -295,8 +295,8 @@ def test_fluid_and_grain_particles_continue_one_lattice(tmp_path):
                                                   -1).reshape(-1, 3))}
 
     def sites(run):
-        b = run.fluid.bound
-        pts = np.concatenate([run.fluid.fluid_x, b.x[b.body == 0]])
+        b = run.fluid.state.bound
+        pts = np.concatenate([run.fluid.state.fluid_x, b.x[b.body == 0]])
         return pts, {tuple(k) for k in np.round(pts / dp - 0.5).astype(int)}
 
     run = coupled(tmp_path, sphere(3000.0, 0.05), name="lat0", boundary="mdbc")
@@ -313,7 +313,7 @@ def test_fluid_and_grain_particles_continue_one_lattice(tmp_path):
     path = tmp_path / "tilt.toml"
     path.write_text(text)
     run = simulation.Run(*simulation.prepare(str(path), out=str(tmp_path / "run-tilt")))
-    b = run.fluid.bound
+    b = run.fluid.state.bound
     g = b.x[b.body == 0]
     assert len(g) > 0
     np.testing.assert_allclose(g / dp - 0.5, np.round(g / dp - 0.5), atol=1e-9)

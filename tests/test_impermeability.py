@@ -83,26 +83,26 @@ def test_a_particle_inside_a_grain_goes_out_and_the_grain_takes_its_momentum(tmp
     case, source, scene, run_dir = prepared(tmp_path, sphere(1500.0, 0.05, radius=0.02), boundary="mdbc")
     run = simulation.Run(case, source, scene, run_dir)
     f, st, coupled = run.fluid, run.state, run.coupled
-    m, M = f.fluid_mass, run.model.grain_mass[0]
+    m, M = f.model.fluid_mass, run.model.grain_mass[0]
     st.v[0] = [0.1, 0.0, -0.2]
     c = st.x[0].copy()
     e = np.array([0.6, 0.0, 0.8])                  # radial direction
-    f.fluid_x[0] = c + 0.016 * e                   # 4 mm inside the R = 20 mm sphere
-    f.fluid_v[0] = -1.0 * e + [0.0, 0.3, 0.0]      # moving in at 1 m/s, and along the surface
-    p_before = m * f.fluid_v.sum(axis=0) + M * st.v[0]
+    f.state.fluid_x[0] = c + 0.016 * e                   # 4 mm inside the R = 20 mm sphere
+    f.state.fluid_v[0] = -1.0 * e + [0.0, 0.3, 0.0]      # moving in at 1 m/s, and along the surface
+    p_before = m * f.state.fluid_v.sum(axis=0) + M * st.v[0]
     coupled.impermeable_solids()
-    inside, _ = inside_grains(f.fluid_x, run.model, st)
+    inside, _ = inside_grains(f.state.fluid_x, run.model, st)
     assert not inside.any()
-    r = np.linalg.norm(f.fluid_x[0] - c)
+    r = np.linalg.norm(f.state.fluid_x[0] - c)
     assert r == pytest.approx(0.02, abs=1.5e-3)    # on the surface, to the level set's accuracy
     # relative to the surface's own velocity (the grain's, after the impulse) it no longer approaches
-    n = (f.fluid_x[0] - c) / r
-    u = f.fluid_v[0] - (st.v[0] + np.cross(st.omega[0], f.fluid_x[0] - c))
+    n = (f.state.fluid_x[0] - c) / r
+    u = f.state.fluid_v[0] - (st.v[0] + np.cross(st.omega[0], f.state.fluid_x[0] - c))
     assert u @ n >= -1e-9 * np.linalg.norm(u) - 0.02  # the impulse moved the grain a little
-    assert f.fluid_v[0][1] == pytest.approx(0.3, abs=0.05)  # the tangential motion mostly kept
-    np.testing.assert_allclose(m * f.fluid_v.sum(axis=0) + M * st.v[0], p_before, atol=1e-12)
-    assert f.penetration["grain_corrections"] == 1
-    assert f.penetration["max_depth"] == pytest.approx(0.004, abs=1.5e-3)
+    assert f.state.fluid_v[0][1] == pytest.approx(0.3, abs=0.05)  # the tangential motion mostly kept
+    np.testing.assert_allclose(m * f.state.fluid_v.sum(axis=0) + M * st.v[0], p_before, atol=1e-12)
+    assert f.state.penetration["grain_corrections"] == 1
+    assert f.state.penetration["max_depth"] == pytest.approx(0.004, abs=1.5e-3)
 
 
 def _sphere_sunk_into_the_floor(tmp_path):
@@ -127,18 +127,18 @@ def test_a_particle_in_the_lens_of_a_grain_and_the_floor_leaves_both_at_once(tmp
     # moving 0.2 m/s along the floor, 0.03 m/s into the sphere, to be corrected at the next step.
     run, f, st, coupled = _sphere_sunk_into_the_floor(tmp_path)
     x0 = np.array([0.063, 0.06, -0.0001])
-    f.fluid_x[0] = x0
-    f.fluid_v[0] = [-0.2, 0.0, -0.5]
-    inside, _ = inside_grains(f.fluid_x[:1], run.model, st)
+    f.state.fluid_x[0] = x0
+    f.state.fluid_v[0] = [-0.2, 0.0, -0.5]
+    inside, _ = inside_grains(f.state.fluid_x[:1], run.model, st)
     assert inside.all()
     coupled.impermeable_solids()
-    inside, _ = inside_grains(f.fluid_x[:1], run.model, st)
+    inside, _ = inside_grains(f.state.fluid_x[:1], run.model, st)
     assert not inside.any()
-    assert f.fluid_x[0, 2] >= 0.0
-    assert f.fluid_v[0, 2] >= -1e-12                   # no longer into the floor
+    assert f.state.fluid_x[0, 2] >= 0.0
+    assert f.state.fluid_v[0, 2] >= -1e-12                   # no longer into the floor
     n = (x0 - [0.06, 0.06, 0.0195]) / np.linalg.norm(x0 - [0.06, 0.06, 0.0195])
-    assert (f.fluid_v[0] - st.v[0]) @ n == pytest.approx(-0.2 * n[0], abs=1e-3)
-    assert np.allclose(f.fluid_v[0], [-0.2, 0.0, 0.0], atol=1e-12) and not st.v[0].any()
+    assert (f.state.fluid_v[0] - st.v[0]) @ n == pytest.approx(-0.2 * n[0], abs=1e-3)
+    assert np.allclose(f.state.fluid_v[0], [-0.2, 0.0, 0.0], atol=1e-12) and not st.v[0].any()
 
 
 def test_a_particle_pushed_from_a_grain_into_the_floor_ends_outside_both(tmp_path):
@@ -149,15 +149,15 @@ def test_a_particle_pushed_from_a_grain_into_the_floor_ends_outside_both(tmp_pat
     # (measured in the irregular pack: 8 of 4 297 particles inside a grain, up to 0.088 mm).
     # Out of the floor, the sphere it has just left must count as the second surface.
     run, f, st, coupled = _sphere_sunk_into_the_floor(tmp_path)
-    f.fluid_x[0] = [0.064, 0.06, 0.00002]
-    f.fluid_v[0] = [0.0, 0.0, -0.5]
-    inside, depth = inside_grains(f.fluid_x[:1], run.model, st)
+    f.state.fluid_x[0] = [0.064, 0.06, 0.00002]
+    f.state.fluid_v[0] = [0.0, 0.0, -0.5]
+    inside, depth = inside_grains(f.state.fluid_x[:1], run.model, st)
     assert inside.all() and depth[0] > 5e-5
     coupled.impermeable_solids()
-    inside, _ = inside_grains(f.fluid_x[:1], run.model, st)
+    inside, _ = inside_grains(f.state.fluid_x[:1], run.model, st)
     assert not inside.any()
-    assert f.fluid_x[0, 2] >= 0.0
-    assert f.fluid_v[0, 2] >= -1e-12
+    assert f.state.fluid_x[0, 2] >= 0.0
+    assert f.state.fluid_v[0, 2] >= -1e-12
 
 
 
@@ -167,7 +167,7 @@ def test_a_particle_between_a_cube_face_and_the_floor_moves_at_most_dp_a_pass(tm
     # clears both tangent planes, 2 max(d1, d2)/|n1 + n2|, is then 2 · 0.3 mm / 0.0035 ≈ 0.17 m
     # (0.5 m was seen in the cube pack at 12.5 mm); each of the 6 passes may move the particle
     # at most dp. Without that bound (max_step = ∞) the same particle jumps to the tank's wall.
-    from sphidem.coupling import coupled_step
+    from sphidem.backends.cpu import fluid as cpu_fluid
 
     half = np.radians(0.1)
     grain = box((0.04, 0.04, 0.04), 1500.0, (0.06, 0.06, 0.0195)) + f"orientation = [{np.cos(half)}, {np.sin(half)}, 0.0, 0.0]\n"
@@ -179,22 +179,24 @@ def test_a_particle_between_a_cube_face_and_the_floor_moves_at_most_dp_a_pass(tm
         f, st = run.fluid, run.state
         st.v[0] = 0.0
         st.omega[0] = 0.0
-        f.fluid_x[0] = x0
-        f.fluid_v[0] = [0.0, 0.0, -0.3]
-        assert inside_grains(f.fluid_x[:1], run.model, st)[0].all()
+        f.state.fluid_x[0] = x0
+        f.state.fluid_v[0] = [0.0, 0.0, -0.3]
+        assert inside_grains(f.state.fluid_x[:1], run.model, st)[0].all()
         if max_step is not None:  # (..., margin, max_step, depth, who, dv, wall_depth, wall_dv)
-            real = coupled_step.threads_for
+            real = cpu_fluid.threads_for
 
             def unbounded(parallel, kernel, *args):
+                if kernel is not imp.solid_surfaces:
+                    return real(parallel, kernel, *args)
                 args = list(args)
                 assert args[-6] == f.params.dp and args[-7] == imp.MARGIN * f.params.dp
                 args[-6] = max_step
                 return real(parallel, kernel, *args)
 
-            monkeypatch.setattr(coupled_step, "threads_for", unbounded)
+            monkeypatch.setattr(cpu_fluid, "threads_for", unbounded)
         run.coupled.impermeable_solids()
         monkeypatch.undo()
-        return np.linalg.norm(f.fluid_x[0] - x0), f.fluid_x[0].copy(), f.params.dp
+        return np.linalg.norm(f.state.fluid_x[0] - x0), f.state.fluid_x[0].copy(), f.params.dp
 
     moved, x, dp = correct()
     assert moved <= 3 * dp * (1 + 1e-9), moved  # seen: two passes of dp

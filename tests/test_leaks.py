@@ -46,12 +46,12 @@ def test_guard_counts_exclusions_by_reason(tmp_path):
     f = run.fluid
     n0 = f.n_fluid
     case.run.max_fluid_out_fraction = 1.0
-    f.fluid_x[0] = [0.06, 0.06, float(f.domain_hi[2]) + 0.01]   # above the domain, over the open top
-    f.fluid_x[1] = [-0.02, 0.06, 0.05]                          # 20 mm behind the wall x = 0
-    f.fluid_rho[2] = 1.5 * f.params.rho0                        # out of the density range
+    f.state.fluid_x[0] = [0.06, 0.06, float(f.model.domain_hi[2]) + 0.01]   # above the domain, over the open top
+    f.state.fluid_x[1] = [-0.02, 0.06, 0.05]                          # 20 mm behind the wall x = 0
+    f.state.fluid_rho[2] = 1.5 * f.params.rho0                        # out of the density range
     check_fluid(f, case)
-    assert f.excluded_by == {"top": 1, "wall": 1, "density": 1}
-    assert f.n_fluid == n0 - 3 and f.n_excluded == 3
+    assert f.state.excluded_by == {"top": 1, "wall": 1, "density": 1}
+    assert f.n_fluid == n0 - 3 and f.state.n_excluded == 3
 
 
 def test_run_writes_the_leak_table(tmp_path):

@@ -27,7 +27,7 @@ def start_with(tmp_path, name, corrupt, at=5, sets=()):
 
 def test_nan_in_fluid(tmp_path):
     def corrupt(f):
-        f.fluid_v[7] = np.nan
+        f.state.fluid_v[7] = np.nan
 
     s = start_with(tmp_path, "nan", corrupt)
     assert s["status"] == "unstable" and "non-finite" in s["message"] and "step" in s["message"]
@@ -40,7 +40,7 @@ def test_unstable_run_keeps_the_last_good_checkpoint(tmp_path):
     from sphidem.run import checkpoint
 
     def corrupt(f):
-        f.fluid_v[7] = np.nan
+        f.state.fluid_v[7] = np.nan
 
     s = start_with(tmp_path, "kept", corrupt, at=20, sets=["run.checkpoint_minutes=1e-9"])
     assert s["status"] == "unstable" and "checkpoint.npz is the last before it" in s["message"]
@@ -51,7 +51,7 @@ def test_unstable_run_keeps_the_last_good_checkpoint(tmp_path):
 
 def test_fluid_leaving_domain(tmp_path):
     def corrupt(f):
-        f.fluid_x[:20, 2] = 5.0
+        f.state.fluid_x[:20, 2] = 5.0
 
     s = start_with(tmp_path, "out", corrupt)
     # lifted above the walls' top: they count as leaving through the open top
@@ -63,9 +63,9 @@ def test_fluid_through_wall_excluded(tmp_path):
     has leaked through the wall: it is excluded (it would otherwise set the time step through its
     speed), the run goes on. Impermeable walls (the default) put it back onto the floor."""
     def corrupt(f):
-        i = int(np.argmin(f.fluid_x[:, 2]))
-        f.fluid_x[i, 2] = -0.8 * f.params.dp
-        f.fluid_v[i] = [0.0, 0.0, -3.0]
+        i = int(np.argmin(f.state.fluid_x[:, 2]))
+        f.state.fluid_x[i, 2] = -0.8 * f.params.dp
+        f.state.fluid_v[i] = [0.0, 0.0, -3.0]
 
     s = start_with(tmp_path, "wall", corrupt, sets=["sph.impermeable=false"])
     assert s["status"] == "completed" and s["fluid_excluded"] == 1
@@ -89,14 +89,14 @@ def test_through_walls_mask():
 def test_density_out_of_range(tmp_path):
     """A few particles out of the density range are excluded, as DualSPHysics does; many stop the run."""
     def corrupt_one(f):
-        f.fluid_rho[3] = 0.65 * f.params.rho0  # (a high density would blast its neighbours away first)
+        f.state.fluid_rho[3] = 0.65 * f.params.rho0  # (a high density would blast its neighbours away first)
 
     s = start_with(tmp_path, "rho1", corrupt_one)
     assert s["status"] == "completed" and s["fluid_excluded"] == 1
     assert "density out of [0.7, 1.3]" in (tmp_path / "rho1" / "log.txt").read_text()
 
     def corrupt_many(f):
-        f.fluid_rho[: f.n_fluid // 20] = 0.5 * f.params.rho0
+        f.state.fluid_rho[: f.n_fluid // 20] = 0.5 * f.params.rho0
 
     s = start_with(tmp_path, "rho2", corrupt_many)
     assert s["status"] == "unstable" and "density out of" in s["message"] and "ids" in s["message"]
@@ -104,7 +104,7 @@ def test_density_out_of_range(tmp_path):
 
 def test_time_step_collapse(tmp_path):
     def corrupt(f):
-        f.fluid_v[11] = [0.0, 0.0, 1e7]  # a particle at 10^7 m/s forces dt → 0
+        f.state.fluid_v[11] = [0.0, 0.0, 1e7]  # a particle at 10^7 m/s forces dt → 0
 
     s = start_with(tmp_path, "dt", corrupt)
     assert s["status"] == "unstable"

@@ -128,8 +128,8 @@ def test_a_coupled_run_is_the_same_bits_when_the_thread_count_changes_every_few_
             numba.set_num_threads(numba.config.NUMBA_NUM_THREADS)
         assert len(counts) == (2 if switching else 1)
         f = run.fluid
-        o = f.fluid_id.argsort()
-        states.append((f.fluid_x[o], f.fluid_v[o], f.fluid_rho[o], f.bound_rho[f.bound_id.argsort()],
+        o = f.state.fluid_id.argsort()
+        states.append((f.state.fluid_x[o], f.state.fluid_v[o], f.state.fluid_rho[o], f.state.bound_rho[f.state.bound_id.argsort()],
                        run.state.x, run.state.v, run.state.q, run.state.L))
     for a, b in zip(*states):
         np.testing.assert_array_equal(a, b)

@@ -47,21 +47,21 @@ def test_mdbc_ghost_interpolation_is_exact_for_a_linear_field():
     """A linear density field is reproduced at floor particles (first-order consistency)."""
     case = hydrostatic_case(0.01, size=(0.1, 0.05, 0.2), depth=0.1, boundary="mdbc")
     s = case.system
-    g = s.grid
+    g = s.model.grid
     rng = np.random.default_rng(0)
-    fx = s.fluid_x + rng.uniform(-1e-3, 1e-3, s.fluid_x.shape)
+    fx = s.state.fluid_x + rng.uniform(-1e-3, 1e-3, s.state.fluid_x.shape)
     rho = 1003.0 + 20.0 * fx[:, 2] - 5.0 * fx[:, 0]
     fs, fo = build_cell_list(fx, g)
     out = np.zeros(s.n_bound)
-    bnd.mdbc_density_parallel(s.bound.x, s.bound.ghost, fx, rho, s.fluid_mass, g.origin,
-                            g.inv_cell, g.dims4, fs, fo, s.h, s.a_d, 1000.0, 1e-3, out)
-    exact = 1003.0 + 20.0 * s.bound.x[:, 2] - 5.0 * s.bound.x[:, 0]
-    bx = s.bound.x
+    bnd.mdbc_density_parallel(s.state.bound.x, s.state.bound.ghost, fx, rho, s.model.fluid_mass, g.origin,
+                            g.inv_cell, g.dims4, fs, fo, s.model.h, s.model.a_d, 1000.0, 1e-3, out)
+    exact = 1003.0 + 20.0 * s.state.bound.x[:, 2] - 5.0 * s.state.bound.x[:, 0]
+    bx = s.state.bound.x
     floor = (bx[:, 2] < 0) & np.all((bx[:, :2] > 0.02) & (bx[:, :2] < [0.08, 0.03]), axis=1)
     assert floor.sum() > 10
     np.testing.assert_allclose(out[floor], exact[floor], rtol=0, atol=1e-8)
     # boundary particles far above the water have no fluid neighbour: ρ0
-    dry = bx[:, 2] > 0.1 + 2 * s.h + 0.01
+    dry = bx[:, 2] > 0.1 + 2 * s.model.h + 0.01
     assert dry.any() and np.all(out[dry] == 1000.0)
 
 
@@ -72,21 +72,21 @@ def test_mdbc_still_water_wet_dry_and_fallback():
 
     case = hydrostatic_case(0.01, size=(0.1, 0.05, 0.12), depth=0.1, boundary="mdbc")
     s = case.system
-    g = s.grid
-    fs, fo = build_cell_list(s.fluid_x, g)
+    g = s.model.grid
+    fs, fo = build_cell_list(s.state.fluid_x, g)
     rho = np.zeros(s.n_bound)
     wet = np.full(s.n_bound, -1.0)
-    bnd.mdbc_state_parallel(s.bound.x, s.bound.ghost, position_columns(s.fluid_x, s.fluid_rho, fo),
-                          s.fluid_mass, g.origin, g.inv_cell, g.dims4, fs, s.h, s.a_d, 1000.0, 1e-3,
-                          *s.gravity, s.c0, rho, wet)
-    gz = s.bound.ghost[:, 2]
-    near = np.linalg.norm(s.bound.ghost - np.clip(s.bound.ghost, 0.0, [0.1, 0.05, 0.1]),
-                          axis=1) < 2 * s.h  # ghosts with fluid in reach (or no fluid: dry)
+    bnd.mdbc_state_parallel(s.state.bound.x, s.state.bound.ghost, position_columns(s.state.fluid_x, s.state.fluid_rho, fo),
+                          s.model.fluid_mass, g.origin, g.inv_cell, g.dims4, fs, s.model.h, s.model.a_d, 1000.0, 1e-3,
+                          *s.model.gravity, s.model.c0, rho, wet)
+    gz = s.state.bound.ghost[:, 2]
+    near = np.linalg.norm(s.state.bound.ghost - np.clip(s.state.bound.ghost, 0.0, [0.1, 0.05, 0.1]),
+                          axis=1) < 2 * s.model.h  # ghosts with fluid in reach (or no fluid: dry)
     assert np.all(wet[gz > 0.1] == 0.0)  # above the water: nothing to mirror
     sub = (gz < 0.1) & near
     assert np.all(wet[sub] == 1.0)
-    ref = np.array([hydrostatic_density(0.1 - z, 1000.0, s.b_tait, 9.81)
-                    for z in s.bound.x[sub, 2]])
+    ref = np.array([hydrostatic_density(0.1 - z, 1000.0, s.model.b_tait, 9.81)
+                    for z in s.state.bound.x[sub, 2]])
     # first order where well conditioned, hydrostatic Shepard fallback elsewhere: within
     # 0.01 kg/m³ (4 Pa); the plain Shepard value was 0.39 kg/m³ (150 Pa) low at floor corners
     np.testing.assert_allclose(rho[sub], ref, rtol=0, atol=1e-2)

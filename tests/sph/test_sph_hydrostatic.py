@@ -28,9 +28,9 @@ def _settle(boundary):
     s = case.system
     mid = np.array([[0.5 * SIZE[0], 0.5 * SIZE[1], 0.5 * H]])
     samples = []
-    while s.t < 0.3:
+    while s.state.t < 0.3:
         s.step()
-        if s.t > 0.2:
+        if s.state.t > 0.2:
             samples.append(probe_pressure(s, mid)[0])
     _CACHE[boundary] = case, float(np.mean(samples))
     return _CACHE[boundary]
@@ -78,22 +78,22 @@ def test_walls_carry_the_weight_and_the_side_thrust(settled):
     """Fluid force on all walls = weight of the water; on the wall x = 0: ρgWH²/2 at H/3."""
     boundary, case, _ = settled
     s = case.system
-    bx = s.bound.x
+    bx = s.state.bound.x
     # regroup the fixed walls into bodies for the reduction: 0 all walls, 1 the wall x = 0
     body = np.zeros(s.n_bound, dtype=np.int64)
-    walls = s.bound.body.copy()
+    walls = s.state.bound.body.copy()
     centres = np.array([[0.0, 0.0, 0.0], [0.0, 0.5 * SIZE[1], 0.0]])
     force_all, _ = s.body_loads(centres[:1])  # fixed walls have id −1: nothing counted
     assert np.all(force_all == 0.0)
     try:
-        s.bound.body = body
+        s.state.bound.body = body
         f_all, _ = s.body_loads(centres[:1])
         side = (bx[:, 0] < 0.0) & (bx[:, 2] >= 0.0)
         body[:] = -1
         body[side] = 1
         f_side, t_side = s.body_loads(centres)
     finally:
-        s.bound.body = walls
+        s.state.bound.body = walls
     weight = RHO0 * G * SIZE[0] * SIZE[1] * H
     assert f_all[0, 2] == pytest.approx(-weight, rel=0.025)
     assert abs(f_all[0, 0]) < 0.01 * weight and abs(f_all[0, 1]) < 0.01 * weight

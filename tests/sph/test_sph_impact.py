@@ -28,14 +28,12 @@ def _lattice(lo, hi):
 def deepest_below_floor(mdbc_dry, speed=3.0, t_end=0.06):
     x = _lattice([0.075, 0.075, 0.025], [0.175, 0.175, 0.075])
     params = FluidParameters(dp=DP, boundary="mdbc", h_swl=0.3, parallel=False, mdbc_dry=mdbc_dry)
-    s = FluidSystem(params=params, fluid_x=x, bound=bnd.tank_walls(SIZE, DP, 4),
-                    domain_lo=np.full(3, -0.06), domain_hi=np.array([0.31, 0.31, 1.0]),
-                    fluid_v=np.tile([0.0, 0.0, -speed], (len(x), 1)),
-                    fluid_rho=np.full(len(x), 1000.0))
+    s = FluidSystem.build(params, x, bnd.tank_walls(SIZE, DP, 4), np.full(3, -0.06), np.array([0.31, 0.31, 1.0]),
+                          fluid_v=np.tile([0.0, 0.0, -speed], (len(x), 1)), fluid_rho=np.full(len(x), 1000.0))
     deepest = -np.inf
-    while s.t < t_end:
+    while s.state.t < t_end:
         s.step()
-        deepest = max(deepest, -float(s.fluid_x[:, 2].min()))
+        deepest = max(deepest, -float(s.state.fluid_x[:, 2].min()))
     return deepest
 
 

@@ -31,7 +31,7 @@ def test_run_writes_outputs(tmp_path, one_thread):
     s = case.system
     summary = json.loads((tmp_path / "summary.json").read_text())
     assert summary["n_fluid"] == s.n_fluid == 12 * 3 * 6
-    assert summary["steps"] == s.n_steps > 0
+    assert summary["steps"] == s.state.n_steps > 0
     assert summary["particle_steps_per_s"] > 0
     pvd = ET.parse(tmp_path / "fluid.pvd").getroot()
     files = [d.get("file") for d in pvd.iter("DataSet")]
@@ -51,8 +51,8 @@ def test_nan_guard_names_step_time_and_particles(one_thread):
     case = build_case("hydrostatic", 0.02)
     s = case.system
     s.step()
-    s.fluid_v[5, 0] = np.nan
-    bad_id = int(s.fluid_id[5])
+    s.state.fluid_v[5, 0] = np.nan
+    bad_id = int(s.state.fluid_id[5])
     with pytest.raises(FluidInstabilityError) as e:
         s.step()
     assert e.value.step == 2 and bad_id in e.value.particle_ids
@@ -77,11 +77,11 @@ def test_serial_flag_reaches_the_fluid_kernels(tmp_path):
     from sphidem.run import simulation
 
     case, source, scene, run_dir = simulation.prepare("hydrostatic", dp=0.02, out=str(tmp_path / "h"))
-    assert case.run.parallel and scene.fluid.params.parallel
+    assert case.run.parallel and scene.fluid.backend.parallel
     run = simulation.Run(case, source, scene, run_dir, parallel=False)
-    assert not run.fluid.params.parallel
+    assert not run.fluid.backend.parallel
     seen = []
-    kernel = run.fluid._fluid_pass
-    run.fluid._fluid_pass = lambda *a: (seen.append(numba.get_num_threads()), kernel(*a))
+    kernel = run.fluid.backend._fluid_pass
+    run.fluid.backend._fluid_pass = lambda *a: (seen.append(numba.get_num_threads()), kernel(*a))
     run.fluid.step()
     assert seen == [1, 1]

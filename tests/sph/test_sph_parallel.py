@@ -18,21 +18,21 @@ def test_parallel_equals_serial_bitwise(boundary):
         s = case.system
         for _ in range(8):
             s.step()
-        states.append((s.fluid_x.copy(), s.fluid_v.copy(), s.fluid_rho.copy(), s.bound_rho.copy(),
-                       s.bound_acc.copy(), s.t))
+        states.append((s.state.fluid_x.copy(), s.state.fluid_v.copy(), s.state.fluid_rho.copy(), s.state.bound_rho.copy(),
+                       s.state.bound_acc.copy(), s.state.t))
     for a, b in zip(*states):
         assert np.array_equal(a, b)
 
 
 def test_the_nan_guard_sees_one_nan_in_any_array():
     # with the fastmath flags of the pair loops LLVM folded isfinite(a + b) to True for a NaN b
-    from sphidem.sph.system import _all_finite
+    from sphidem.run.guards import all_finite
 
     x, v, rho, brho = np.zeros((6, 3)), np.zeros((6, 3)), np.ones(6), np.ones(4)
-    assert _all_finite(x, v, rho, brho)
+    assert all_finite(x, v, rho, brho)
     for arr, idx in ((x, (2, 0)), (v, (5, 1)), (rho, 3), (brho, 1)):
         for bad in (np.nan, np.inf, -np.inf):
             keep = arr[idx]
             arr[idx] = bad
-            assert not _all_finite(x, v, rho, brho), (arr.shape, idx, bad)
+            assert not all_finite(x, v, rho, brho), (arr.shape, idx, bad)
             arr[idx] = keep

@@ -33,9 +33,9 @@ def test_surge_front_follows_martin_moyce(one_thread, boundary):
     s = case.system
     scale = np.sqrt(2 * G / A)
     times, fronts = [0.0], [surge_front(s) / A]
-    while s.t * scale < 2.6:
+    while s.state.t * scale < 2.6:
         s.step()
-        times.append(s.t * scale)
+        times.append(s.state.t * scale)
         fronts.append(surge_front(s) / A)
     z_sim = np.interp(t_ref[sel], times, fronts)
     err = np.abs(z_sim - z_ref[sel]) / z_ref[sel]

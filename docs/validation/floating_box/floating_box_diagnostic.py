@@ -44,15 +44,15 @@ def far_from_box(x):
 
 
 rows = []
-while f.t < 0.6:
+while f.state.t < 0.6:
     run.coupled.step()
-    if f.t > 0.3:
-        x = f.fluid_x
+    if f.state.t > 0.3:
+        x = f.state.fluid_x
         top = np.quantile(x[far_from_box(x), 2], 0.999) + dp / 2  # free surface: top layer + dp/2
         mid = far_from_box(x) & (x[:, 2] > 0.25 * depth) & (x[:, 2] < 0.75 * depth)
         lp = np.mean(x[mid, 2] + f.fluid_pressure()[mid] / (1000.0 * 9.81))  # the level the pressure sees
         F, T = run.coupled.fluid_loads()
-        rows.append((f.t, run.state.x[0, 2], top, F[0, 2], *run.state.x[0, :2], lp))
+        rows.append((f.state.t, run.state.x[0, 2], top, F[0, 2], *run.state.x[0, :2], lp))
 r = np.array(rows)
 zc, lvl, Fz = r[:, 1].mean(), r[:, 2].mean(), r[:, 3].mean()
 d_ref = rho_s / 1000.0 * h
@@ -69,15 +69,15 @@ print(f"level the pressure sees (z + P/ρ0g, far from the box, mid-depth) {lp:.5
 print(f"fluid load {Fz:.4f} N, weight {W:.4f} N")
 q = run.state.q[0]
 print("orientation quaternion", np.round(q, 4))
-x = f.fluid_x
+x = f.state.fluid_x
 bot = run.state.x[0, 2] - h / 2
 foot = (np.abs(x[:, 0] - c) < a / 2 - dp) & (np.abs(x[:, 1] - c) < a / 2 - dp)
 under = foot & (x[:, 2] < bot)
 print("first fluid layer below the bottom face at", bot - x[under, 2].max(), "m (dp/2 =", dp / 2, ")")
-b = f.bound
+b = f.state.bound
 sel = b.body == 0
 n = b.normal[sel]
-Fzp = f.bound_mass * f.bound_acc[sel][:, 2]
+Fzp = f.model.bound_mass * f.state.bound_acc[sel][:, 2]
 groups = {"bottom (n_z<-0.9)": n[:, 2] < -0.9, "sides (|n_z|<0.1)": np.abs(n[:, 2]) < 0.1,
           "lower edges/corners": (n[:, 2] >= -0.9) & (n[:, 2] <= -0.1), "top & upper edges": n[:, 2] > 0.1}
 for k, g in groups.items():

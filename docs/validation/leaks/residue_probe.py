@@ -35,19 +35,19 @@ for g in range(model.n_grains):
     pts.append(nodes[k] - rng.uniform(0.0, 2e-3, size=(len(k), 1)) * normal)
 pts = np.concatenate(pts)[: f.n_fluid]
 m = len(pts)
-f.fluid_x[:m] = pts
-f.fluid_v[:m] = rng.normal(scale=0.5, size=(m, 3))
-before, _ = inside_grains(f.fluid_x, model, st)
+f.state.fluid_x[:m] = pts
+f.state.fluid_v[:m] = rng.normal(scale=0.5, size=(m, 3))
+before, _ = inside_grains(f.state.fluid_x, model, st)
 run.coupled.impermeable_solids()
-after, depth = inside_grains(f.fluid_x, model, st)
-behind, _ = behind_walls(f.fluid_x, case.domain.size, case.domain.open_top)
+after, depth = inside_grains(f.state.fluid_x, model, st)
+behind, _ = behind_walls(f.state.fluid_x, case.domain.size, case.domain.open_top)
 print(f"inside a grain before: {before.sum()} of {m}; after: {after.sum()} (deepest {depth.max() * 1e3:.3f} mm); "
       f"behind a wall after: {behind.sum()}")
 for i in np.nonzero(after)[0][:20]:
     near = []
     for g in range(model.n_grains):
         shape = model.shapes[model.grain_shape[g]]
-        phi, _ = shape.phi_grad(((f.fluid_x[i] - st.x[g]) @ rot[g])[None])
+        phi, _ = shape.phi_grad(((f.state.fluid_x[i] - st.x[g]) @ rot[g])[None])
         if phi[0] > -2e-3:
             near.append((g, round(float(phi[0]) * 1e3, 4)))
-    print(f"  particle {i} at {np.round(f.fluid_x[i], 4)} m: grains within 2 mm (φ in mm) {near}")
+    print(f"  particle {i} at {np.round(f.state.fluid_x[i], 4)} m: grains within 2 mm (φ in mm) {near}")

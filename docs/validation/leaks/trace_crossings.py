@@ -63,30 +63,30 @@ def main():
     n_ids = f.n_fluid
     was_wall, was_grain = np.zeros(n_ids, bool), np.zeros(n_ids, bool)
     rows = []
-    while f.t < a.t_end - 1e-9:
+    while f.state.t < a.t_end - 1e-9:
         run._advance()
         if model is not None:
             check_state(state, run.solver, case)
-        x, ids = f.fluid_x, f.fluid_id
+        x, ids = f.state.fluid_x, f.state.fluid_id
         beh, _ = behind_walls(x, size, case.domain.open_top)
         ins, _ = inside_grains(x, model, state)
         new = np.nonzero((beh & ~was_wall[ids]) | (ins & ~was_grain[ids]))[0]
         if new.size:
-            phi, who = nearest_grain(x[new], model, state, 2.0 * f.h)
+            phi, who = nearest_grain(x[new], model, state, 2.0 * f.model.h)
             for k, i in enumerate(new):
-                near = np.linalg.norm(f.bound.x - x[i], axis=1) < 2.0 * f.h
+                near = np.linalg.norm(f.state.bound.x - x[i], axis=1) < 2.0 * f.model.h
                 wall = bool(beh[i] and not was_wall[ids[i]])
                 if wall:
                     where = face(x[i], size)
                     normal = {"x = 0": [1, 0, 0], "x = L": [-1, 0, 0], "y = 0": [0, 1, 0],
                               "y = W": [0, -1, 0], "floor": [0, 0, 1]}[where]
-                    vn = -float(np.dot(f.fluid_v[i], normal))
+                    vn = -float(np.dot(f.state.fluid_v[i], normal))
                 else:
                     where, vn = f"grain {who[k]}", float("nan")
-                rows.append(dict(t=f.t, id=int(ids[i]), kind="wall" if wall else "grain", where=where,
-                                 x=x[i, 0], y=x[i, 1], z=x[i, 2], speed=float(np.linalg.norm(f.fluid_v[i])),
-                                 normal_speed=vn, rho=float(f.fluid_rho[i]), grain_phi=float(phi[k]),
-                                 wet_fraction=float(f.bound_wet[near].mean()) if near.any() else float("nan"),
+                rows.append(dict(t=f.state.t, id=int(ids[i]), kind="wall" if wall else "grain", where=where,
+                                 x=x[i, 0], y=x[i, 1], z=x[i, 2], speed=float(np.linalg.norm(f.state.fluid_v[i])),
+                                 normal_speed=vn, rho=float(f.state.fluid_rho[i]), grain_phi=float(phi[k]),
+                                 wet_fraction=float(f.state.bound_wet[near].mean()) if near.any() else float("nan"),
                                  boundary_neighbours=int(near.sum())))
         was_wall[ids], was_grain[ids] = beh, ins
         check_fluid(f, case)
@@ -96,8 +96,8 @@ def main():
         w = csv.DictWriter(fh, FIELDS)
         w.writeheader()
         w.writerows(rows)
-    print(f"{case.case.name}: {len(rows)} crossings to t = {f.t:.3g} s; excluded {f.excluded_by}; "
-          f"corrected {f.penetration['wall_corrections']:.0f} (walls) / {f.penetration['grain_corrections']:.0f} (grains)")
+    print(f"{case.case.name}: {len(rows)} crossings to t = {f.state.t:.3g} s; excluded {f.state.excluded_by}; "
+          f"corrected {f.state.penetration['wall_corrections']:.0f} (walls) / {f.state.penetration['grain_corrections']:.0f} (grains)")
     for kind in ("wall", "grain"):
         r = [q for q in rows if q["kind"] == kind]
         if not r:

@@ -34,19 +34,19 @@ def impermeable(self):
 def step(self):
     self._trace_dv = np.zeros_like(self.state.v)
     self._trace_dw = np.zeros_like(self.state.omega)
-    before = self.fluid.penetration["grain_corrections"]
+    before = self.fluid.state.penetration["grain_corrections"]
     dt = original_step(self)
     s, f = self.state, self.fluid
-    speed = np.linalg.norm(f.fluid_v[: f.n_fluid], axis=1)
+    speed = np.linalg.norm(f.state.fluid_v[: f.n_fluid], axis=1)
     for g in grains or range(len(s.x)):
-        rows.append({"step": f.n_steps, "t": f.t, "dt": dt, "grain": g,
+        rows.append({"step": f.state.n_steps, "t": f.state.t, "dt": dt, "grain": g,
                      **{f"v{a}": s.v[g, k] for k, a in enumerate("xyz")},
                      **{f"w{a}": s.omega[g, k] for k, a in enumerate("xyz")},
                      **{f"load_f{a}": self.load_force[g, k] for k, a in enumerate("xyz")},
                      **{f"load_t{a}": self.load_torque[g, k] for k, a in enumerate("xyz")},
                      **{f"corr_dv{a}": self._trace_dv[g, k] for k, a in enumerate("xyz")},
                      **{f"corr_dw{a}": self._trace_dw[g, k] for k, a in enumerate("xyz")},
-                     "corrections_this_step": f.penetration["grain_corrections"] - before,
+                     "corrections_this_step": f.state.penetration["grain_corrections"] - before,
                      "max_overlap": self.dem.report.max_overlap, "max_fluid_speed": float(speed.max())})
     return dt
 

@@ -41,17 +41,17 @@ def load_on(dp, depth, z, fixed, t_end, out):
     run = tc.coupled(out, grain, name=f"p{dp * 1e3:g}-{depth * 1e3:g}-{z * 1e3:.1f}", t_end=t_end,
                      L=L, H=depth + 0.04, depth=depth, dp=dp, boundary="mdbc")
     f, cs = run.fluid, run.coupled
-    mine = f.bound.body == 0
+    mine = f.state.bound.body == 0
     loads, rows = [], []
     t0 = time.time()
-    while f.t < t_end:
+    while f.state.t < t_end:
         cs.step()
-        if f.t > t_end / 2:
+        if f.state.t > t_end / 2:
             loads.append(cs.load_force[0, 2])
-            rows.append(f.bound_mass * f.bound_acc[mine, 2])
-    rel = f.bound.x[mine] - run.state.x[0]
+            rows.append(f.model.bound_mass * f.state.bound_acc[mine, 2])
+    rel = f.state.bound.x[mine] - run.state.x[0]
     print(f"dp {dp * 1e3:g} mm H {depth * 1e3:g} mm z {z * 1e3:.2f} mm: fluid {f.n_fluid}, "
-          f"sphere particles {cs.n_grain_particles}, {f.n_steps} steps, {time.time() - t0:.0f} s", flush=True)
+          f"sphere particles {cs.n_grain_particles}, {f.state.n_steps} steps, {time.time() - t0:.0f} s", flush=True)
     late = float(np.mean(loads[len(loads) // 2:]))  # the last quarter of t_end: is it settled?
     return float(np.mean(loads)), float(np.std(loads)), late, rel, np.mean(rows, axis=0)
 

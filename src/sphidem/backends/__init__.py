@@ -48,26 +48,18 @@ def require(name: str, source: str = "run") -> str:
     return name
 
 
-def fluid_system_class(name: str):
-    """The FluidSystem class of backend ``name`` (imports the CUDA backend only when asked)."""
+def fluid_backend(name: str):
+    """The fluid backend class of backend ``name`` (:class:`~sphidem.backends.cpu.fluid.CpuFluid` or
+    :class:`~sphidem.backends.cuda.fluid.CudaFluid`; the CUDA module is imported only when asked)."""
+    if name not in BACKENDS:
+        raise InputError("run", f"must be one of {BACKENDS}, got {name!r}", field="backend")
     if name == "cuda":
-        from .cuda.fluid import CudaFluidSystem
+        from .cuda.fluid import CudaFluid
 
-        return CudaFluidSystem
-    from ..sph.system import FluidSystem
+        return CudaFluid
+    from .cpu.fluid import CpuFluid
 
-    return FluidSystem
-
-
-def coupled_system_class(name: str):
-    """The CoupledSystem class of backend ``name``."""
-    if name == "cuda":
-        from .cuda.coupling import CudaCoupledSystem
-
-        return CudaCoupledSystem
-    from ..coupling import CoupledSystem
-
-    return CoupledSystem
+    return CpuFluid
 
 
 def dem_backend(name: str):

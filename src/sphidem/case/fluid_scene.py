@@ -25,7 +25,7 @@ import math
 
 import numpy as np
 
-from ..backends import fluid_system_class, require
+from ..backends import require
 from ..dem.rigid_motion import rotation_matrices
 from ..errors import InputError
 from ..precision import REAL
@@ -80,9 +80,9 @@ def build_fluid(case, source, model=None, state=None) -> FluidSystem:
     lo = -np.full(3, pad)
     hi = size + pad
     hi[2] = size[2] + case.sph.headroom
-    system = fluid_system_class(require(case.run.backend, source=f"{source}: run"))
+    backend = require(case.run.backend, source=f"{source}: run")
     try:
-        return system(params=params, fluid_x=fluid_x, bound=walls, domain_lo=lo, domain_hi=hi,
-                      tank_size=size, open_top=case.domain.open_top)
+        return FluidSystem.build(params, fluid_x, walls, lo, hi, tank_size=size, open_top=case.domain.open_top,
+                                 backend=backend)
     except InputError as exc:
         raise InputError(source, exc.problem, field=f"sph.{exc.field}" if exc.field else "sph") from None

@@ -235,7 +235,7 @@ class SphSection(Section):
                               "velocity, the grain taking the momentum; counted in leaks.csv and summary.json "
                               "(see sphidem.sph.impermeability)")
     wall_loads: bool = Field(False, description="also compute the fluid's acceleration of the fixed wall particles "
-                             "(the load on the tank, FluidSystem.bound_acc); off, the boundary pass skips that work")
+                             "(the load on the tank, FluidState.bound_acc); off, the boundary pass skips that work")
     grain_clearance: Optional[float] = Field(
         None, ge=0, le=1, description="fluid lattice sites closer than this many dp outside a grain's surface "
         "are removed at the start; default 0 with mDBC (only those inside: the lattice continues into the "

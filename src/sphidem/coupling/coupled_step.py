@@ -23,12 +23,12 @@ import math
 import numpy as np
 
 from ..dem.rigid_motion import rotation_matrices, update_omega
+from ..errors import InputError
 from ..precision import INDEX, REAL
 from ..sph import impermeability as imp
 from ..sph.boundary import BoundaryParticles
-from ..threads import threads_for
 from .covered_ghosts import covered_ghosts
-from .grain_particles import place, sample_shell
+from .grain_particles import sample_shell
 
 
 class CoupledSystem:
@@ -43,6 +43,9 @@ class CoupledSystem:
         particles are sampled on the tank's lattice (None: the body-frame lattice per shape;
         :mod:`sphidem.coupling.grain_particles`); ``conform``: each layer moved onto its level
         φ = (k + ½)dp (:func:`~sphidem.coupling.grain_particles.sample_shell`)."""
+        if ghost_in_solid == "particle" and fluid.params.boundary == "mdbc" and not fluid.backend.ghost_particles:
+            raise InputError("run", f"{fluid.backend.name!r} has no sph.ghost_in_solid = \"particle\" yet; use "
+                             "\"mirror\" or run.backend = \"cpu\"", field="backend")
         self.fluid = fluid
         self.dem = dem_solver
         self.state = dem_state
@@ -67,13 +70,13 @@ class CoupledSystem:
         self.body_g = np.ascontiguousarray(np.concatenate(body_g), REAL)
         grain = np.concatenate(grain)
         n = len(grain)
-        n_walls = len(fluid.bound)
+        n_walls = fluid.n_bound
         particles = BoundaryParticles(x=np.zeros((n, 3), REAL), v=np.zeros((n, 3), REAL),
                                       normal=np.zeros((n, 3), REAL), ghost=np.zeros((n, 3), REAL), body=grain)
         fluid.add_boundary_particles(particles)
         # where the k-th grain particle sits in the (cell-sorted) boundary arrays
         sys_index = np.empty(n, INDEX)
-        ids = fluid.bound_id
+        ids = fluid.state.bound_id
         mask = ids >= n_walls
         sys_index[ids[mask] - n_walls] = np.nonzero(mask)[0]
         self.sys_index = sys_index
@@ -83,21 +86,22 @@ class CoupledSystem:
         self.load_torque = np.zeros((model.n_grains, 3), REAL)
         self.ghost_in_solid = ghost_in_solid if fluid.params.boundary == "mdbc" else "mirror"
         self.tank_size, self.open_top = tank_size, open_top
-        walls = np.nonzero(fluid.bound.body < 0)[0]
+        bound = fluid.state.bound
+        walls = np.nonzero(bound.body < 0)[0]
         self.wall_index = walls
-        self.wall_ghost = fluid.bound.ghost[walls].copy()
-        self.covered = np.zeros(len(fluid.bound), bool)
+        self.wall_ghost = bound.ghost[walls].copy()
+        self.covered = np.zeros(len(bound), bool)
+        self.layout = (self.sys_index, self.grain_of, self.body_x, self.body_n, self.body_g)
         self.place_particles()
 
     # ------------------------------------------------------------------ grains → fluid
     def place_particles(self) -> None:
         """Boundary particles at the grains' current poses, with the rigid velocity."""
         s = self.state
-        b = self.fluid.bound
         rot = rotation_matrices(s.q)
-        place(self.sys_index, self.grain_of, self.body_x, self.body_n, self.body_g, s.x,
-              rot, s.v, s.omega, b.x, b.v, b.normal, b.ghost)
-        if self.ghost_in_solid == "particle":
+        self.fluid.backend.place_grains(self.layout, s.x, rot, s.v, s.omega)
+        if self.ghost_in_solid == "particle":  # the CPU backend only: its host arrays are the live ones
+            b = self.fluid.state.bound
             b.ghost[self.wall_index] = self.wall_ghost
             model = self.dem.model
             self.covered = covered_ghosts(b.ghost, b.body, s.x, rot, model.shapes, model.grain_shape,
@@ -144,37 +148,15 @@ class CoupledSystem:
         about the centre), so that the pair conserves momentum. Returns whether any particle
         was moved."""
         f, s, model = self.fluid, self.state, self.dem.model
-        n = f.n_fluid
-        if n == 0 or model.n_grains == 0:
+        if f.n_fluid == 0 or model.n_grains == 0:
             return f.impermeable_walls()
-        buf = getattr(self, "_imp_buf", None)
-        if buf is None or buf[0].shape[0] != n:
-            buf = self._imp_buf = (np.empty((n, 3), REAL), np.empty((n, 3), INDEX), np.empty((n, 3, 3), REAL),
-                                   np.empty(n, REAL), np.empty((n, 3), REAL))
-        depth, who, dv, wall_depth, wall_dv = buf
         bins = imp.GrainBins(s.x, model.grain_radius)
-        rot = rotation_matrices(s.q)
-        size = np.asarray(self.tank_size if self.tank_size is not None else np.zeros(3), REAL)
-        threads_for(f.params.parallel, imp.solid_surfaces, f.fluid_x, f.fluid_v, s.x, s.v, s.omega, rot,
-                    model.grain_shape, model.grain_radius, model.phi_flat, model.phi_start, model.phi_dims,
-                    model.phi_origin, model.phi_inv_h, bins.lo, bins.cell, bins.dims, bins.start, bins.order,
-                    self.tank_size is not None, size, bool(self.open_top), imp.MARGIN * f.params.dp, f.params.dp,
-                    depth, who, dv, wall_depth, wall_dv)
-        walls = imp.tally(f.penetration, "wall", wall_depth, wall_dv, f.fluid_mass, f.fluid_rho)
-        hit = who >= 0
-        if not hit.any():
+        walls, loads = f.backend.solid_surfaces(model, s.x, s.v, s.omega, rotation_matrices(s.q), bins,
+                                                self.tank_size, self.open_top)
+        if loads is None:
             return walls
-        imp.tally(f.penetration, "grain", np.where(hit, depth, 0.0), dv, f.fluid_mass, f.fluid_rho)
-        i, p = np.nonzero(hit)
-        g = who[i, p]
-        j = -f.fluid_mass * dv[i, p]  # the impulse on the grain
-        arm = f.fluid_x[i] - s.x[g]
-        impulse = np.zeros((model.n_grains, 3), REAL)
-        moment = np.zeros((model.n_grains, 3), REAL)
-        np.add.at(impulse, g, j)
-        np.add.at(moment, g, np.cross(arm, j))
         free = ~model.grain_fixed
-        s.v[free] += impulse[free] / model.grain_mass[free, None]
-        s.L[free] += moment[free]
+        s.v[free] += loads[free, :3] / model.grain_mass[free, None]
+        s.L[free] += loads[free, 3:]
         update_omega(s.q, s.L, model.grain_inertia, s.omega)
         return True

@@ -49,37 +49,36 @@ def saved_time(run_dir: Path) -> float:
         return float(data[key])
 
 
-FLUID_ARRAYS = ("fluid_x", "fluid_v", "fluid_rho", "fluid_id", "fluid_acc", "bound_rho", "bound_acc", "bound_id")
 BOUND_FIELDS = ("x", "v", "normal", "ghost", "body")
 
 
 def fluid_arrays(fluid) -> dict:
-    """Everything of a FluidSystem that changes in time (arrays in their current order)."""
-    out = {f"f_{k}": getattr(fluid, k) for k in FLUID_ARRAYS}
-    out.update({f"fb_{k}": getattr(fluid.bound, k) for k in BOUND_FIELDS})
-    out["f_t"] = fluid.t
-    out["f_n_steps"] = fluid.n_steps
-    out["f_n_excluded"] = fluid.n_excluded
-    out.update({f"f_excluded_{k}": v for k, v in fluid.excluded_by.items()})
-    out.update({f"f_penetration_{k}": v for k, v in fluid.penetration.items()})
-    out["f_dt_first"] = fluid._dt_first if fluid._dt_first is not None else -1.0
+    """Everything of a FluidSystem's state that changes in time (arrays in their current order)."""
+    st = fluid.state
+    out = {f"f_{k}": getattr(st, k) for k in st.ARRAYS}
+    out.update({f"fb_{k}": getattr(st.bound, k) for k in BOUND_FIELDS})
+    out["f_t"] = st.t
+    out["f_n_steps"] = st.n_steps
+    out["f_n_excluded"] = st.n_excluded
+    out.update({f"f_excluded_{k}": v for k, v in st.excluded_by.items()})
+    out.update({f"f_penetration_{k}": v for k, v in st.penetration.items()})
+    out["f_dt_first"] = st.dt_first if st.dt_first is not None else -1.0
     return out
 
 
 def restore_fluid(fluid, extra: dict) -> None:
-    """Put the checkpointed fluid arrays back into a freshly built FluidSystem."""
+    """Give a freshly built FluidSystem's backend the checkpointed state."""
     from ..sph.boundary import BoundaryParticles
+    from ..sph.state import EXCLUSION_REASONS, FluidState
 
-    for k in FLUID_ARRAYS:
-        setattr(fluid, k, np.ascontiguousarray(extra[f"f_{k}"]))
-    fluid.bound = BoundaryParticles(*(np.ascontiguousarray(extra[f"fb_{k}"]) for k in BOUND_FIELDS))
-    fluid.t = float(extra["f_t"])
-    fluid.n_steps = int(extra["f_n_steps"])
-    fluid.n_excluded = int(extra.get("f_n_excluded", 0))
+    arrays = {k: np.ascontiguousarray(extra[f"f_{k}"]) for k in FluidState.ARRAYS}
+    bound = BoundaryParticles(*(np.ascontiguousarray(extra[f"fb_{k}"]) for k in BOUND_FIELDS))
+    st = FluidState(**arrays, bound=bound, bound_wet=np.ones(len(bound)), t=float(extra["f_t"]),
+                    n_steps=int(extra["f_n_steps"]), n_excluded=int(extra.get("f_n_excluded", 0)))
     # checkpoints written before the reasons were kept count every exclusion as "wall"
-    fluid.excluded_by = {k: int(extra.get(f"f_excluded_{k}", 0)) for k in fluid.excluded_by}
-    fluid.excluded_by["wall"] += fluid.n_excluded - sum(fluid.excluded_by.values())
-    fluid.penetration = {k: float(extra.get(f"f_penetration_{k}", 0.0)) for k in fluid.penetration}
+    st.excluded_by = {k: int(extra.get(f"f_excluded_{k}", 0)) for k in EXCLUSION_REASONS}
+    st.excluded_by["wall"] += st.n_excluded - sum(st.excluded_by.values())
+    st.penetration = {k: float(extra.get(f"f_penetration_{k}", 0.0)) for k in st.penetration}
     dt_first = float(extra["f_dt_first"])
-    fluid._dt_first = None if dt_first < 0 else dt_first
-    fluid.boundary_moved()
+    st.dt_first = None if dt_first < 0 else dt_first
+    fluid.backend.load(st)

@@ -52,7 +52,7 @@ def picture(run_dir: Path, model, state, domain_size, title: str, fluid=None, t=
     from matplotlib import ticker
 
     if t is None:
-        t = state.t if state is not None else (fluid.t if fluid is not None else 0.0)
+        t = state.t if state is not None else (fluid.state.t if fluid is not None else 0.0)
     lx, ly, lz = (float(v) for v in domain_size)
     n_fluid = 0 if fluid is None else int(fluid.n_fluid)
     n_grains = 0 if model is None or state is None else int(model.n_grains)
@@ -172,8 +172,8 @@ def _draw_fluid(ax, fluid, grains):
     grain they overlap on screen (within its bounding radius) are drawn over the grains, fainter, so submerged grains look
     submerged and stay visible; the rest are drawn behind them."""
     step = max(1, -(-int(fluid.n_fluid) // MAX_FLUID_POINTS))
-    x = np.asarray(fluid.fluid_x)[::step]
-    speed = np.linalg.norm(np.asarray(fluid.fluid_v)[::step], axis=1)
+    x = np.asarray(fluid.state.fluid_x)[::step]
+    speed = np.linalg.norm(np.asarray(fluid.state.fluid_v)[::step], axis=1)
     style = dict(s=float(np.clip(3e4 / len(x), 0.8, 6.0)), cmap="viridis", linewidths=0, depthshade=False,
                  vmin=0.0, vmax=max(float(speed.max()), 1e-2))
     front = np.zeros(len(x), bool)

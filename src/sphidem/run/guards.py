@@ -2,12 +2,14 @@
 
 from __future__ import annotations
 
+import math
+
 import numba
 import numpy as np
 
 from ..backends.compile import plain
 from ..backends.cpu.compiler import cpu
-from ..precision import JIT
+from ..precision import JIT, JIT_STRICT
 
 OVERLAP_LIMIT = 0.5
 """largest node overlap accepted during a run, as a fraction of the smallest equivalent radius"""
@@ -72,6 +74,20 @@ def fluid_outliers(x, rho, lo, hi, size, open_top, tol, rho_lo, rho_hi, out, den
     return n
 
 
+@numba.njit(**JIT_STRICT)
+def all_finite(x, v, rho, brho):
+    """True if every fluid position, velocity and density and every boundary density is finite
+    (one pass, no temporary arrays: the check runs after every step). Compiled without fastmath:
+    with ``reassoc`` and ``nsz`` together LLVM folds the test to True when one term is NaN."""
+    for i in range(x.shape[0]):
+        if not (math.isfinite(x[i, 0] + x[i, 1] + x[i, 2] + v[i, 0] + v[i, 1] + v[i, 2] + rho[i])):
+            return False
+    for i in range(brho.shape[0]):
+        if not math.isfinite(brho[i]):
+            return False
+    return True
+
+
 def through_walls(x, size, open_top: bool, dp: float) -> np.ndarray:
     """Mask of the points that passed through a tank wall: more than dp/2 behind a wall's
     surface (the walls are the planes 0 and ``size`` of each axis), i.e. beyond the first
@@ -96,30 +112,30 @@ def check_fluid(fluid, case) -> np.ndarray:
                                 0.5 * fluid.params.dp, lo * rho0, hi * rho0)
     if out is None:
         return np.zeros(0, np.int64)
-    x = fluid.fluid_x
+    x = fluid.state.fluid_x
     n = x.shape[0]
-    where = f"step {fluid.n_steps}, t = {fluid.t:.6g} s"
+    where = f"step {fluid.state.n_steps}, t = {fluid.state.t:.6g} s"
     # above the walls' top: left through the open top (the one acceptable way out); else a wall
     top = out & (x[:, 2] > float(case.domain.size[2])) if case.domain.open_top else np.zeros(n, bool)
     wall = out & ~top
     n_top, n_wall, n_dense = int(top.sum()), int(wall.sum()), int((dense & ~out).sum())
-    rho = fluid.fluid_rho[dense]
+    rho = fluid.state.fluid_rho[dense]
     detail = []
     if n_top:
-        detail.append(f"{n_top} left through the open top (ids {fluid.fluid_id[top][:10].tolist()})")
+        detail.append(f"{n_top} left through the open top (ids {fluid.state.fluid_id[top][:10].tolist()})")
     if n_wall:
-        detail.append(f"{n_wall} left the domain or passed through a wall (ids {fluid.fluid_id[wall][:10].tolist()})")
+        detail.append(f"{n_wall} left the domain or passed through a wall (ids {fluid.state.fluid_id[wall][:10].tolist()})")
     if n_dense:
-        detail.append(f"{n_dense} had a density out of [{lo:g}, {hi:g}]·ρ0 (ids {fluid.fluid_id[dense & ~out][:10].tolist()}, "
+        detail.append(f"{n_dense} had a density out of [{lo:g}, {hi:g}]·ρ0 (ids {fluid.state.fluid_id[dense & ~out][:10].tolist()}, "
                       f"ρ from {rho.min():.4g} to {rho.max():.4g} kg/m³)")
     ids = fluid.exclude_fluid(out | dense)
-    fluid.excluded_by["top"] += n_top
-    fluid.excluded_by["wall"] += n_wall
-    fluid.excluded_by["density"] += n_dense
-    total = fluid.n_fluid + fluid.n_excluded
-    if fluid.n_excluded > case.run.max_fluid_out_fraction * total:
+    fluid.state.excluded_by["top"] += n_top
+    fluid.state.excluded_by["wall"] += n_wall
+    fluid.state.excluded_by["density"] += n_dense
+    total = fluid.n_fluid + fluid.state.n_excluded
+    if fluid.state.n_excluded > case.run.max_fluid_out_fraction * total:
         raise UnstableRun(f"{where}: fluid particles excluded: " + "; ".join(detail)
-                          + f"; {fluid.n_excluded} excluded in all ({fluid.n_excluded / total:.2%}, "
+                          + f"; {fluid.state.n_excluded} excluded in all ({fluid.state.n_excluded / total:.2%}, "
                           f"limit {case.run.max_fluid_out_fraction:.2%})")
     fluid.last_exclusion = f"{where}: excluded " + "; ".join(detail)
     return ids

@@ -67,9 +67,9 @@ def behind_walls(x, size, open_top):
 
 def leak_row(t, step, fluid, model, state, size, open_top):
     """One row of ``leaks.csv`` (see :data:`COLUMNS`)."""
-    x = fluid.fluid_x
+    x = fluid.state.fluid_x
     ins, dg = inside_grains(x, model, state)
     beh, dw = behind_walls(x, size, open_top)
-    ex = fluid.excluded_by
+    ex = fluid.state.excluded_by
     return [t, step, fluid.n_fluid, int(ins.sum()), float(dg.max(initial=0.0)), int(beh.sum()),
-            float(dw.max(initial=0.0)), ex["top"], ex["wall"], ex["density"]] + [fluid.penetration[k] for k in COUNTERS]
+            float(dw.max(initial=0.0)), ex["top"], ex["wall"], ex["density"]] + [fluid.state.penetration[k] for k in COUNTERS]

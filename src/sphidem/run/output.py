@@ -93,10 +93,10 @@ class RunDirectory:
         from ..sph.vtk_output import write_vtp
 
         name = f"fluid_{index:05d}.vtp"
-        v = fluid.fluid_v
-        write_vtp(self.path / "vtk" / name, fluid.fluid_x, {
-            "velocity": v, "pressure": fluid.fluid_pressure(), "density": fluid.fluid_rho,
-            "kinetic_energy": 0.5 * fluid.fluid_mass * np.einsum("ij,ij->i", v, v), "id": fluid.fluid_id})
+        v = fluid.state.fluid_v
+        write_vtp(self.path / "vtk" / name, fluid.state.fluid_x, {
+            "velocity": v, "pressure": fluid.fluid_pressure(), "density": fluid.state.fluid_rho,
+            "kinetic_energy": 0.5 * fluid.model.fluid_mass * np.einsum("ij,ij->i", v, v), "id": fluid.state.fluid_id})
         return f"vtk/{name}"
 
     def write_vtk(self, index: int, model, state) -> str:

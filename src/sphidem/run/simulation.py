@@ -101,14 +101,14 @@ class Run:
             self.state = state_of(self.state)
         self.fluid = scene.fluid
         if self.fluid is not None and parallel is not None:  # --serial reaches the fluid kernels too
-            self.fluid.set_parallel(parallel)
+            self.fluid.backend.parallel = bool(parallel)
         self.coupled = None
         if self.fluid is not None and self.model is not None:
-            from ..backends import coupled_system_class
+            from ..coupling import CoupledSystem
             from ..sph import wall_layers
 
-            layers = wall_layers(self.fluid.h, self.fluid.params.dp)
-            self.coupled = coupled_system_class(case.run.backend)(self.fluid, self.solver, self.state, layers,
+            layers = wall_layers(self.fluid.model.h, self.fluid.params.dp)
+            self.coupled = CoupledSystem(self.fluid, self.solver, self.state, layers,
                                          ghost_in_solid=case.sph.ghost_in_solid,
                                          tank_size=case.domain.size, open_top=case.domain.open_top,
                                          lattice_pose=((scene.state.x.copy(), scene.state.q.copy())
@@ -145,11 +145,11 @@ class Run:
 
     @property
     def t(self):
-        return self.fluid.t if self.fluid is not None else self.state.t
+        return self.fluid.state.t if self.fluid is not None else self.state.t
 
     @property
     def steps(self):
-        return self.fluid.n_steps if self.fluid is not None else self.state.step
+        return self.fluid.state.n_steps if self.fluid is not None else self.state.step
 
     def _advance(self):
         if self.coupled is not None:
@@ -239,7 +239,7 @@ class Run:
                          f"({'given' if m.params.dt is not None else '0.1·√(m/k_eff) estimate'})")
         if self.fluid is not None:
             parts.append(f"{self.fluid.n_fluid} fluid and {self.fluid.n_bound} boundary particles, "
-                         f"dp = {self.fluid.params.dp:g} m, h = {self.fluid.h:.4g} m, c0 = {self.fluid.c0:.4g} m/s, "
+                         f"dp = {self.fluid.params.dp:g} m, h = {self.fluid.model.h:.4g} m, c0 = {self.fluid.model.c0:.4g} m/s, "
                          f"{self.fluid.params.boundary}")
         log.info("%s: %s; to t = %g s on %d thread%s", self.case.case.name, "; ".join(parts), t_end, self.threads,
                  "" if self.threads == 1 else "s")
@@ -320,11 +320,11 @@ class Run:
                 log.info("final picture failed: %s", exc)
         log.info("%s at t = %.6g s, step %d%s", status, self.t, self.steps, f": {message}" if message else "")
         if self.fluid is not None and self.fluid.params.impermeable:
-            c = self.fluid.penetration
+            c = self.fluid.state.penetration
             log.info("impermeability: %d particle-steps put back out of the tank walls and %d out of grains "
                      "(volume %.3g and %.3g m³, impulse %.3g and %.3g N·s), deepest %.3g m; excluded: %s",
                      c["wall_corrections"], c["grain_corrections"], c["wall_volume"], c["grain_volume"],
-                     c["wall_impulse"], c["grain_impulse"], c["max_depth"], self.fluid.excluded_by)
+                     c["wall_impulse"], c["grain_impulse"], c["max_depth"], self.fluid.state.excluded_by)
         self.out.close()
         return summary
 
@@ -357,9 +357,9 @@ class Run:
                         "potential_energy_released": self.pe0 - _potential_energy(m, s),
                         "max_overlap": self.solver.report.max_overlap})
         if f is not None:
-            out.update({"dp": f.params.dp, "fluid_kinetic_energy": f.kinetic_energy(), "fluid_excluded": f.n_excluded,
+            out.update({"dp": f.params.dp, "fluid_kinetic_energy": f.kinetic_energy(), "fluid_excluded": f.state.n_excluded,
                         "particle_steps_per_second": rate * f.n_fluid, "boundary": f.params.boundary,
-                        "excluded_by": dict(f.excluded_by), "impermeability": dict(f.penetration)})
+                        "excluded_by": dict(f.state.excluded_by), "impermeability": dict(f.state.penetration)})
         return out
 
     def _install_signals(self):

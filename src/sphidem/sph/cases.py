@@ -13,7 +13,7 @@ from dataclasses import asdict, dataclass, field, replace
 
 import numpy as np
 
-from ..backends import fluid_system_class, require
+from ..backends import require
 from ..errors import InputError
 from ..precision import REAL
 from .boundary import tank_walls, wall_layers
@@ -72,8 +72,7 @@ def tank_system(params, tank_size, blocks, headroom=None, backend="cpu"):
     lo = -np.full(3, pad)
     hi = size + pad
     hi[2] = size[2] + (headroom if headroom is not None else 0.0)
-    system = FluidSystem if backend == "cpu" else fluid_system_class(require(backend))
-    return system(params=params, fluid_x=fluid, bound=walls, domain_lo=lo, domain_hi=hi)
+    return FluidSystem.build(params, fluid, walls, lo, hi, backend=require(backend))
 
 
 def hydrostatic_case(dp, size=(0.1, 0.1, 0.12), depth=0.1, **overrides):
@@ -143,7 +142,7 @@ def build_case(name, dp, **overrides):
 
 def surge_front(system):
     """Leading edge of the fluid along x (m): the largest particle x plus half a spacing."""
-    return float(system.fluid_x[:, 0].max()) + 0.5 * system.params.dp
+    return float(system.state.fluid_x[:, 0].max()) + 0.5 * system.params.dp
 
 
 def run_fluid_case(name, dp, t_end, out_dir, vtk_dt=None, probe_dt=None, callbacks=(),
@@ -171,11 +170,11 @@ def run_fluid_case(name, dp, t_end, out_dir, vtk_dt=None, probe_dt=None, callbac
     sys.run(t_end, cbs)
     wall = time.perf_counter() - t0
     summary = {
-        "case": name, "dp": dp, "t_end": sys.t, "steps": sys.n_steps,
+        "case": name, "dp": dp, "t_end": sys.state.t, "steps": sys.state.n_steps,
         "n_fluid": sys.n_fluid, "n_boundary": sys.n_bound,
-        "wall_time_s": wall, "step_wall_time_s": sys.wall_time,
-        "particle_steps_per_s": sys.n_fluid * sys.n_steps / sys.wall_time if sys.wall_time else None,
-        "h": sys.h, "c0": sys.c0, "params": {k: (list(v) if isinstance(v, tuple) else v)
+        "wall_time_s": wall, "step_wall_time_s": sys.state.wall_time,
+        "particle_steps_per_s": sys.n_fluid * sys.state.n_steps / sys.state.wall_time if sys.state.wall_time else None,
+        "h": sys.model.h, "c0": sys.model.c0, "params": {k: (list(v) if isinstance(v, tuple) else v)
                                             for k, v in asdict(sys.params).items()},
     }
     with open(os.path.join(out_dir, "summary.json"), "w") as f:

@@ -14,7 +14,7 @@ level set φ > 0) is put back onto the surface along its normal n (pointing into
 its velocity relative to the surface loses its normal component if that points into the solid
 (a perfectly inelastic contact, :func:`sphidem.physics.impermeability.surface_contact`). The momentum it loses goes to the
 grain (:mod:`sphidem.coupling.coupled_step`); a tank wall takes it. Every correction is counted
-with the volume of water it moves back across the surface, the depth and the impulse (``FluidSystem.penetration``,
+with the volume of water it moves back across the surface, the depth and the impulse (``FluidState.penetration``,
 in ``leaks.csv`` and ``summary.json``), so that the correction is seen, not hidden.
 DualSPHysics 5.4 has a velocity control with the same purpose (``NoPenetration``, for its
 mDBC slip modes). ``sph.impermeable = false`` turns it off.
@@ -40,7 +40,7 @@ surface's curvature leave it strictly outside (φ < 0)."""
 
 COUNTERS = ("wall_corrections", "wall_volume", "wall_impulse", "grain_corrections", "grain_volume",
             "grain_impulse", "grain_impulse_x", "grain_impulse_y", "grain_impulse_z", "max_depth")
-"""``FluidSystem.penetration`` keys: corrections (particle-steps); the volume of water moved back
+"""``FluidState.penetration`` keys: corrections (particle-steps); the volume of water moved back
 across the surface, Σ (m/ρ)^⅔·depth (a particle's cross-section times how far it had crossed,
 m³); the impulse Σ m|Δv| (N·s); the deepest correction (m); per tank walls and grains; and the
 net impulse the grains received, −Σ m Δv (N·s, x y z)."""
@@ -330,7 +330,7 @@ def solid_surfaces(x, v, gx, gv, gw, rot, shape_of, radius, phi_flat, phi_start,
 
 
 def new_counters():
-    """Zeroed ``FluidSystem.penetration`` counters (:data:`COUNTERS`)."""
+    """Zeroed ``FluidState.penetration`` counters (:data:`COUNTERS`)."""
     return {k: 0.0 for k in COUNTERS}
 
 

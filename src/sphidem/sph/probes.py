@@ -77,12 +77,12 @@ def _water_levels(gauges, z_top, dz, fx, frho, fp, fmass, origin, inv_cell, dims
 def probe_pressure(system, points):
     """Pressure (Pa) at ``points`` (P,3) m, Shepard-interpolated from the fluid particles."""
     pts = np.ascontiguousarray(points, dtype=REAL).reshape(-1, 3)
-    g = system.grid
-    f_start, f_order = build_cell_list(system.fluid_x, g)
+    g = system.model.grid
+    f_start, f_order = build_cell_list(system.state.fluid_x, g)
     fp = system.fluid_pressure()
     out = np.empty(pts.shape[0], REAL)
-    _pressure_probes(pts, system.fluid_x, system.fluid_rho, fp, system.fluid_mass, g.origin,
-                     g.inv_cell, g.dims4, f_start, f_order, system.h, system.a_d, out)
+    _pressure_probes(pts, system.state.fluid_x, system.state.fluid_rho, fp, system.model.fluid_mass, g.origin,
+                     g.inv_cell, g.dims4, f_start, f_order, system.model.h, system.model.a_d, out)
     return out
 
 
@@ -90,21 +90,21 @@ def water_level(system, gauges, z_top, dz=None):
     """Free-surface height (m) at gauges (G,2) (x, y) m, scanning z from ``z_top`` down."""
     gs = np.ascontiguousarray(gauges, dtype=REAL).reshape(-1, 2)
     dz = 0.25 * system.params.dp if dz is None else dz
-    g = system.grid
-    f_start, f_order = build_cell_list(system.fluid_x, g)
+    g = system.model.grid
+    f_start, f_order = build_cell_list(system.state.fluid_x, g)
     out = np.empty(gs.shape[0], REAL)
-    _water_levels(gs, float(z_top), float(dz), system.fluid_x, system.fluid_rho,
-                  np.zeros(system.n_fluid, REAL), system.fluid_mass, g.origin, g.inv_cell,
-                  g.dims4, f_start, f_order, system.h, system.a_d, out)
+    _water_levels(gs, float(z_top), float(dz), system.state.fluid_x, system.state.fluid_rho,
+                  np.zeros(system.n_fluid, REAL), system.model.fluid_mass, g.origin, g.inv_cell,
+                  g.dims4, f_start, f_order, system.model.h, system.model.a_d, out)
     return out
 
 
 def water_volume(system, lo, hi) -> np.ndarray:
     """m³ of water in boxes [lo_k, hi_k] (K, 3): Σ m_i/ρ0 over the fluid particles inside."""
-    x = system.fluid_x
+    x = system.state.fluid_x
     lo = np.asarray(lo, float).reshape(-1, 3)
     hi = np.asarray(hi, float).reshape(-1, 3)
-    volume = system.fluid_mass / system.params.rho0
+    volume = system.model.fluid_mass / system.params.rho0
     return np.array([volume * np.count_nonzero(np.all((x >= a) & (x < b), axis=1)) for a, b in zip(lo, hi)])
 
 
@@ -137,7 +137,7 @@ class ProbeWriter:
         self.csv = CsvSeries(path, cols)
 
     def __call__(self, system):
-        row = [float(system.t)]
+        row = [float(system.state.t)]
         if self.points.shape[0]:
             row += [float(v) for v in probe_pressure(system, self.points)]
         if self.gauges.shape[0]:
@@ -153,5 +153,5 @@ class DiagnosticsWriter:
                                     "max_velocity_m_s"])
 
     def __call__(self, system):
-        self.csv.write([float(system.t), system.n_steps, system.kinetic_energy(),
+        self.csv.write([float(system.state.t), system.state.n_steps, system.kinetic_energy(),
                         system.total_mass(), system.max_velocity()])

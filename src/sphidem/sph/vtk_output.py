@@ -102,8 +102,8 @@ class VtkWriter:
 
     def __call__(self, system):
         name = f"{self.prefix}_{len(self.entries):05d}.vtp"
-        write_vtp(os.path.join(self.out_dir, name), system.fluid_x,
-                  {"velocity": system.fluid_v, "pressure": system.fluid_pressure(),
-                   "density": system.fluid_rho, "id": system.fluid_id})
-        self.entries.append((system.t, name))
+        write_vtp(os.path.join(self.out_dir, name), system.state.fluid_x,
+                  {"velocity": system.state.fluid_v, "pressure": system.fluid_pressure(),
+                   "density": system.state.fluid_rho, "id": system.state.fluid_id})
+        self.entries.append((system.state.t, name))
         write_pvd(os.path.join(self.out_dir, f"{self.prefix}.pvd"), self.entries)

@@ -20,11 +20,11 @@ def still_water_profile(dp, boundary="dbc", size=(0.1, 0.05, 0.12), depth=0.1, t
     z = np.linspace(0.05, 0.95, 19) * depth
     pts = np.c_[np.full_like(z, 0.5 * size[0]), np.full_like(z, 0.5 * size[1]), z]
     acc = []
-    while s.t < t_to:
+    while s.state.t < t_to:
         s.step()
-        if s.t > t_from:
+        if s.state.t > t_from:
             acc.append(probe_pressure(s, pts))
-    return z, np.mean(acc, axis=0), s.n_steps
+    return z, np.mean(acc, axis=0), s.state.n_steps
 
 
 def run(dp, out, runs, quick=False, threads=None):

@@ -26,10 +26,10 @@ def _front_history(dp, boundary, path):
     s = surge_case(dp, a=A, boundary=boundary).system
     scale = np.sqrt(2 * 9.81 / A)
     rows = [(0.0, surge_front(s) / A)]
-    while s.t * scale < 3.0:
+    while s.state.t * scale < 3.0:
         s.step()
-        if s.n_steps % 10 == 0:
-            rows.append((s.t * scale, surge_front(s) / A))
+        if s.state.n_steps % 10 == 0:
+            rows.append((s.state.t * scale, surge_front(s) / A))
     path.parent.mkdir(parents=True, exist_ok=True)
     np.savetxt(path, rows, delimiter=",", header=f"surge front, a = {A} m, dp = {dp} m, {boundary}\n"
                "T_t_sqrt_2g_over_a,Z", comments="# ")

@@ -1,37 +1,46 @@
-"""The fluid on a GPU: :class:`CudaFluidSystem`, a FluidSystem whose state lives on the device.
+"""The fluid on a GPU: :class:`CudaFluid`, the backend whose arrays live on the device.
 
-The step (cell lists, mDBC, the fluid and boundary passes, the DBC walls' rate, the time step,
-the symplectic updates, the tank's impermeable planes, the NaN guard) runs in the kernels of
-:mod:`.kernels`; per step only a few scalars come back (the time step's three maxima, the guard's
-count, the corrections' count). The state arrays (``fluid_x``, ``fluid_v``, ``fluid_rho``,
-``fluid_acc``, ``fluid_id``, ``bound_rho``, ``bound_acc``) are copied to the host when host code
-reads them (outputs, probes, guards, checkpoints), once per step at most, and to the device when
-host code sets them (exclusions, a resume). Host code must not change them in place.
+It has the operations of :class:`~sphidem.backends.cpu.fluid.CpuFluid` (the module text there
+lists them), with kernels of :mod:`.kernels` for each: cell lists, mDBC, the fluid and boundary
+passes, the DBC walls' rate, the time step's maxima, the symplectic updates, the tank's planes
+and the grains' impermeability, the NaN guard, the grains' boundary particles and the fluid load
+per grain. Per step only a few scalars come back (the time step's three maxima, the guard's
+count, the corrections' count).
 
-Bodies (grains) move their boundary particles on the device (:mod:`.coupling`); the host's
-``bound`` is then copied back when read.
+The state is a :class:`DeviceFluidState`: its arrays (:data:`STATE`, and the boundary
+particles) are on the device; host code that reads one gets a copy (refreshed once per change,
+so at most once per step), and host code that assigns one (an exclusion, a restored checkpoint)
+sends it to the device. Host code must not change them in place.
 """
+
+from __future__ import annotations
+
+from dataclasses import fields
 
 import numpy as np
 from numba import cuda
 
 from ...precision import INDEX, REAL
 from ...sph import impermeability as imp
+from ...sph import interaction as inter
 from ...sph.integrator import time_step_from_maxima
-from ...sph.system import FluidSystem
+from ...sph.state import FluidState
 from . import kernels as K
 from .cells import CHUNKS, THREADS, blocks, build_cell_list
 
-STATE = ("fluid_x", "fluid_v", "fluid_rho", "fluid_acc", "fluid_id", "bound_rho", "bound_acc")
-"""The FluidSystem arrays held on the device."""
+STATE = ("fluid_x", "fluid_v", "fluid_rho", "fluid_acc", "fluid_id", "bound_rho", "bound_acc", "bound_wet")
+"""The FluidState arrays held on the device (with the boundary particles' x, v, normal, ghost, body)."""
+
+BOUND_KEYS = (("x", "bx", REAL), ("v", "bv", REAL), ("normal", "bnormal", REAL), ("ghost", "bghost", REAL),
+              ("body", "bbody", INDEX))
 
 _max = cuda.reduce(lambda a, b: max(a, b))
 _sum = cuda.reduce(lambda a, b: a + b)
 
 
 class _OnDevice:
-    """A state array of :class:`CudaFluidSystem`: on the device once the system is built; a host
-    read copies it back (once per change), a host assignment copies it to the device."""
+    """A state array of :class:`DeviceFluidState`: on the device once the state is uploaded; a
+    host read copies it back (once per change), a host assignment copies it to the device."""
 
     def __set_name__(self, owner, name):
         self.name = name
@@ -55,12 +64,8 @@ class _OnDevice:
             d["_dev"][self.name] = cuda.to_device(np.ascontiguousarray(value))
 
 
-class CudaFluidSystem(FluidSystem):
-    """:class:`~sphidem.sph.system.FluidSystem` stepped on a CUDA device (``run.backend = "cuda"``).
-
-    The same parameters, the same results up to round-off (the pair sums run in one order per
-    particle instead of the CPU's vector lanes); see the module text for what stays on the host.
-    """
+class DeviceFluidState(FluidState):
+    """A :class:`~sphidem.sph.state.FluidState` whose arrays live on the device (module text)."""
 
     fluid_x = _OnDevice()
     fluid_v = _OnDevice()
@@ -69,111 +74,153 @@ class CudaFluidSystem(FluidSystem):
     fluid_id = _OnDevice()
     bound_rho = _OnDevice()
     bound_acc = _OnDevice()
+    bound_wet = _OnDevice()
+
+    @classmethod
+    def of(cls, state: FluidState) -> "DeviceFluidState":
+        """A device copy of ``state``."""
+        obj = cls.__new__(cls)
+        obj.__dict__.update(_host={}, _stale=set(), _dev=None)
+        for f in fields(FluidState):
+            setattr(obj, f.name, getattr(state, f.name))
+        dev = {name: cuda.to_device(np.ascontiguousarray(obj.__dict__["_host"][name])) for name in STATE}
+        obj.__dict__["_dev"] = dev
+        obj._upload_bound(obj.__dict__["_bound"])
+        return obj
+
+    @property
+    def dev(self) -> dict:
+        """The device arrays by name (:data:`STATE`, and bx, bv, bnormal, bghost, bbody)."""
+        return self.__dict__["_dev"]
+
+    def mark_stale(self, *names) -> None:
+        """The device arrays ``names`` (all of :data:`STATE` when none) changed on the device."""
+        self.__dict__["_stale"].update(names or STATE)
+
+    def _upload_bound(self, b) -> None:
+        dev = self.__dict__["_dev"]
+        for name, key, dtype in BOUND_KEYS:
+            dev[key] = cuda.to_device(np.ascontiguousarray(getattr(b, name), dtype))
 
     @property
     def bound(self):
         d = self.__dict__
         if d.get("_bound_stale"):
             b = d["_bound"]
-            for name, dev in (("x", self._d_bx), ("v", self._d_bv), ("normal", self._d_bnormal),
-                              ("ghost", self._d_bghost)):
-                setattr(b, name, dev.copy_to_host())
+            for name, key, _ in BOUND_KEYS[:4]:
+                setattr(b, name, d["_dev"][key].copy_to_host())
             d["_bound_stale"] = False
         return d["_bound"]
 
     @bound.setter
     def bound(self, value):
-        self.__dict__["_bound"] = value
-        self.__dict__["_bound_stale"] = False
-        if self.__dict__.get("_dev") is not None:
-            self._upload_boundary()
+        d = self.__dict__
+        d["_bound"] = value
+        d["_bound_stale"] = False
+        if d.get("_dev") is not None:
+            self._upload_bound(value)
 
-    def __post_init__(self):
-        super().__post_init__()
+    def bound_moved(self) -> None:
+        """The boundary particles' x, v, normal and ghost changed on the device."""
+        self.__dict__["_bound_stale"] = True
+
+    @property
+    def n_fluid(self) -> int:
+        return self.dev["fluid_x"].shape[0]
+
+    @property
+    def n_bound(self) -> int:
+        return self.dev["bx"].shape[0]
+
+
+class CudaFluid:
+    """The CUDA fluid backend (``run.backend = "cuda"``): the operations of
+    :class:`~sphidem.backends.cpu.fluid.CpuFluid` on device arrays, the same results up to
+    round-off (the pair sums run in one order per particle instead of the CPU's vector lanes)."""
+
+    name = "cuda"
+    ghost_particles = False
+    """No ``sph.ghost_in_solid = "particle"`` yet (stops at set-up with the field named)."""
+
+    def __init__(self, model, state):
+        self.model = model
+        self.parallel = True  # the CPU's thread choice; nothing to choose here
         self._bufs = {}
-        dev = {}
-        for name in STATE:
-            dev[name] = cuda.to_device(np.ascontiguousarray(self.__dict__["_host"][name]))
-        self.__dict__["_dev"] = dev
-        self.__dict__["_stale"] = set()
-        g = self.grid
-        self._d_origin = cuda.to_device(np.ascontiguousarray(g.origin, REAL))
-        self._d_dims = cuda.to_device(np.ascontiguousarray(g.dims4, INDEX))
-        self._d_lo = cuda.to_device(np.ascontiguousarray(self.domain_lo, REAL))
-        self._d_hi = cuda.to_device(np.ascontiguousarray(self.domain_hi, REAL))
-        self._d_size = cuda.to_device(np.ascontiguousarray(self.tank_size if self.tank_size is not None
-                                                           else np.zeros(3), REAL))
-        self._upload_boundary()
+        self._uploads = {}
+        self.state = DeviceFluidState.of(state)
+        md = model
+        self._d_origin = cuda.to_device(np.ascontiguousarray(md.grid.origin, REAL))
+        self._d_dims = cuda.to_device(np.ascontiguousarray(md.grid.dims4, INDEX))
+        self._d_lo = cuda.to_device(np.ascontiguousarray(md.domain_lo, REAL))
+        self._d_hi = cuda.to_device(np.ascontiguousarray(md.domain_hi, REAL))
+        size = md.tank_size if md.tank_size is not None else np.zeros(3)
+        self._d_size = cuda.to_device(np.ascontiguousarray(size, REAL))
+        self.boundary_changed()
 
     # ------------------------------------------------------------------ device bookkeeping
-    def _upload_boundary(self):
-        b = self.bound
-        self._d_bx = cuda.to_device(np.ascontiguousarray(b.x, REAL))
-        self._d_bv = cuda.to_device(np.ascontiguousarray(b.v, REAL))
-        self._d_bghost = cuda.to_device(np.ascontiguousarray(b.ghost, REAL))
-        self._d_bnormal = cuda.to_device(np.ascontiguousarray(b.normal, REAL))
-        self._d_bbody = cuda.to_device(np.ascontiguousarray(b.body, INDEX))
-        self._has_bodies = bool(np.any(b.body >= 0))
-        self._d_wet = cuda.to_device(np.ones(len(b), REAL))  # DBC: all wet; mDBC overwrites
-        self._d_bound_list = None
-        targets = getattr(self, "_acc_targets", np.zeros(0, INDEX))
-        self._d_targets = cuda.to_device(np.ascontiguousarray(targets, INDEX))
-
-    def _sort_boundary(self):
-        super()._sort_boundary()
-        if self.__dict__.get("_dev") is not None:
-            self._upload_boundary()
-
-    def boundary_moved(self):
-        """The bodies' boundary particles were moved on the device: the host copy is stale and
-        the cell list is rebuilt at the next force evaluation."""
-        self.__dict__["_bound_stale"] = True
-        self._d_bound_list = None
-
-    def body_loads(self, centres):
-        """Fluid force and torque on bodies 0..B−1 about ``centres`` (B,3): (F, T), from the
-        boundary particles' accelerations on the device."""
-        centres = np.ascontiguousarray(centres, REAL).reshape(-1, 3)
-        buf = cuda.to_device(np.zeros((CHUNKS, centres.shape[0], 6), REAL))
-        K.force_torque[blocks(CHUNKS), THREADS](self._d_targets, self._d_bx, self._d["bound_acc"],
-                                                 float(self.bound_mass), self._d_bbody, cuda.to_device(centres), buf)
-        tot = np.zeros((centres.shape[0], 6), REAL)
-        for part in buf.copy_to_host():
-            tot += part
-        return tot[:, :3].copy(), tot[:, 3:].copy()
+    @property
+    def _d(self) -> dict:
+        return self.state.dev
 
     def _buf(self, name, shape, dtype=REAL):
         """A scratch device array kept between steps (reallocated when the shape changes)."""
         a = self._bufs.get(name)
-        if a is None or a.shape != tuple(np.atleast_1d(shape)):
+        if a is None or a.shape != tuple(np.atleast_1d(shape)) or a.dtype != np.dtype(dtype):
             a = self._bufs[name] = cuda.device_array(shape, dtype)
         return a
 
-    def _mark_stale(self):
-        self.__dict__["_stale"].update(STATE)
+    def _upload(self, key, arrays, owner=None):
+        """Device copies of the host arrays ``arrays()`` that do not change, made once per ``key``
+        and ``owner`` (an object whose data they are: held here, so its id is not reused)."""
+        hit = self._uploads.get((key, id(owner)))
+        if hit is None:
+            hit = self._uploads[(key, id(owner))] = (owner, [cuda.to_device(np.ascontiguousarray(a))
+                                                            for a in arrays()])
+        return hit[1]
+
+    # ------------------------------------------------------------------ the state
+    @property
+    def n_fluid(self) -> int:
+        return self.state.n_fluid
 
     @property
-    def _d(self):
-        return self.__dict__["_dev"]
+    def n_bound(self) -> int:
+        return self.state.n_bound
 
-    @property
-    def n_fluid(self):
-        dev = self.__dict__.get("_dev")
-        return dev["fluid_x"].shape[0] if dev is not None else super().n_fluid
+    def load(self, state) -> None:
+        """Take ``state`` (host arrays, e.g. from a checkpoint) as the state, on the device."""
+        self.state = DeviceFluidState.of(state)
+        self.boundary_changed()
 
-    @property
-    def n_bound(self):
-        # from the device's array: reading ``bound`` would copy it back after the grains moved
-        return self._d_bx.shape[0] if "_d_bx" in self.__dict__ else len(self.__dict__["_bound"])
+    def boundary_changed(self) -> None:
+        """The boundary particles were replaced: the targets of the boundary pass, the cell list."""
+        body = self.state.bound.body
+        acc = (body >= 0) | self.model.params.wall_loads
+        self.acc_targets = np.nonzero(acc)[0].astype(INDEX)
+        self._d_targets = cuda.to_device(np.ascontiguousarray(self.acc_targets, INDEX))
+        self.has_bodies = bool(np.any(body >= 0))
+        self._d_bound_list = None
 
-    # ------------------------------------------------------------------ the step
-    def resort_fluid(self):
+    def boundary_moved(self) -> None:
+        """The bodies' boundary particles were moved on the device: the host copy is stale and
+        the cell list is rebuilt at the next force evaluation."""
+        self.state.bound_moved()
+        self._d_bound_list = None
+
+    def add_boundary(self, particles, rho) -> None:
+        """Append boundary particles with densities ``rho`` and re-sort the boundary by cell
+        (on the host: a set-up step)."""
+        self.state.append_boundary(particles, rho)
+        self.state.sort_boundary(self.model.grid)
+        self.boundary_changed()
+
+    def resort(self) -> None:
         """Re-order the fluid arrays by cell on the device."""
         d = self._d
         n = self.n_fluid
         if n == 0:
             return
-        _, order = build_cell_list(d["fluid_x"], self.grid, self._d_origin, self._d_dims)
+        _, order = build_cell_list(d["fluid_x"], self.model.grid, self._d_origin, self._d_dims)
         for name in ("fluid_x", "fluid_v", "fluid_acc"):
             out = cuda.device_array((n, 3), REAL)
             K.gather_rows[blocks(n), THREADS](d[name], order, out)
@@ -182,118 +229,122 @@ class CudaFluidSystem(FluidSystem):
             out = cuda.device_array(n, dtype)
             K.gather[blocks(n), THREADS](d[name], order, out)
             d[name] = out
-        self._mark_stale()
+        self.state.mark_stale("fluid_x", "fluid_v", "fluid_acc", "fluid_rho", "fluid_id")
+
+    def exclude(self, mask) -> np.ndarray:
+        """Remove the fluid particles of ``mask`` (on the host; the kept arrays go back up)."""
+        return self.state.remove_fluid(~np.asarray(mask, bool))
+
+    # ------------------------------------------------------------------ the step
+    def current(self):
+        d = self._d
+        return d["fluid_x"], d["fluid_v"], d["fluid_rho"], d["bound_rho"]
+
+    def at_n(self):
+        """Device copies of (r, v, ρ, ρ_b) into buffers kept between steps."""
+        n, m = self.n_fluid, self.n_bound
+        at_n = (self._buf("x0", (n, 3)), self._buf("v0", (n, 3)), self._buf("rho_n", n), self._buf("brho_n", m))
+        for buf, live in zip(at_n, self.current()):
+            if buf.size:
+                buf.copy_to_device(live)
+        return at_n
+
+    def pressure(self, rho):
+        """Tait pressure (Pa) of host densities ``rho`` (for probes: on the host)."""
+        p = self.model.params
+        out = np.empty_like(rho)
+        inter.pressure_parallel(rho, p.rho0, self.model.b_tait, p.p_min, out)
+        return out
 
     def forces(self, fx, fv, frho, brho):
         """One interaction on device arrays: returns device (acc, dρ/dt, boundary dρ/dt, visc);
         with mDBC ``brho`` is overwritten by the ghost-node densities (as on the CPU)."""
-        p = self.params
-        g = self.grid
+        md, d = self.model, self._d
+        p, g = md.params, md.grid
         n = fx.shape[0]
         m = self.n_bound
         bn, bm = blocks(n), blocks(m)
         f_start, f_order = build_cell_list(fx, g, self._d_origin, self._d_dims)
         if self._d_bound_list is None:
-            self._d_bound_list = build_cell_list(self._d_bx, g, self._d_origin, self._d_dims)
+            self._d_bound_list = build_cell_list(d["bx"], g, self._d_origin, self._d_dims)
         b_start, b_order = self._d_bound_list
-        gx, gy, gz = (float(c) for c in self.gravity)
+        gx, gy, gz = (float(c) for c in md.gravity)
         origin, dims = self._d_origin, self._d_dims
         fp = self._buf("fp", n)
-        K.pressure[bn, THREADS](frho, p.rho0, self.b_tait, p.p_min, fp)
+        K.pressure[bn, THREADS](frho, p.rho0, md.b_tait, p.p_min, fp)
         fcol = self._buf("fcol", (8, n))
         K.pack[bn, THREADS](fx, fv, frho, fp, f_order, fcol)
-        wet = self._d_wet
+        wet = d["bound_wet"]
         if p.boundary == "mdbc":
-            K.mdbc_state[bm, THREADS](self._d_bx, self._d_bghost, fcol, self.fluid_mass, origin, g.inv_cell,
-                                      dims, f_start, self.h, self.a_d, p.rho0, p.mdbc_det_limit, gx, gy, gz,
-                                      self.c0, brho, wet)
+            K.mdbc_state[bm, THREADS](d["bx"], d["bghost"], fcol, md.fluid_mass, origin, g.inv_cell, dims, f_start,
+                                      md.h, md.a_d, p.rho0, p.mdbc_det_limit, gx, gy, gz, md.c0, brho, wet)
         bp = self._buf("bp", m)
-        K.pressure[bm, THREADS](brho, p.rho0, self.b_tait, p.p_min, bp)
+        K.pressure[bm, THREADS](brho, p.rho0, md.b_tait, p.p_min, bp)
         bcol = self._buf("bcol", (8, m))
-        K.pack[bm, THREADS](self._d_bx, self._d_bv, brho, bp, b_order, bcol)
+        K.pack[bm, THREADS](d["bx"], d["bv"], brho, bp, b_order, bcol)
         wet_sorted = self._buf("wet_sorted", m)
         K.gather[bm, THREADS](wet, b_order, wet_sorted)
         acc = self._buf("acc", (n, 3))
         drho = self._buf("drho", n)
         visc = self._buf("visc", n)
-        p_wet = self._p_wet()
+        p_wet = md.p_wet
         mixed = p.precision == "mixed"
         fluid_pass, dbc_rates, boundary_pass = ((K.fluid_pass_mixed, K.dbc_rates_mixed, K.boundary_pass_mixed)
                                                 if mixed else (K.fluid_pass, K.dbc_rates, K.boundary_pass))
-        fluid_pass[bn, THREADS](fcol, f_order, self.fluid_mass, bcol, wet_sorted, p_wet, self.bound_mass,
-                                origin, g.inv_cell, dims, f_start, b_start, self.h, self.a_d, self.eta2,
-                                p.alpha, self.c0, p.nu, p.delta, p.rho0, self.b_tait, gx, gy, gz,
-                                acc, drho, visc, self._buf("no_walls", 0))
+        fluid_pass[bn, THREADS](fcol, f_order, md.fluid_mass, bcol, wet_sorted, p_wet, md.bound_mass, origin,
+                                g.inv_cell, dims, f_start, b_start, md.h, md.a_d, md.eta2, p.alpha, md.c0, p.nu,
+                                p.delta, p.rho0, md.b_tait, gx, gy, gz, acc, drho, visc, self._buf("no_walls", 0))
         bdrho = self._buf("bdrho", m)
-        if p.boundary == "dbc" and m > 0:
-            dbc_rates[bm, THREADS](self._d_bx, self._d_bv, brho, fcol, self.fluid_mass, origin, g.inv_cell,
-                                   dims, f_start, self.h, self.a_d, bdrho)
+        if md.dbc and m > 0:
+            dbc_rates[bm, THREADS](d["bx"], d["bv"], brho, fcol, md.fluid_mass, origin, g.inv_cell, dims, f_start,
+                                   md.h, md.a_d, bdrho)
         nt = self._d_targets.shape[0]
         if nt:
-            boundary_pass[blocks(nt), THREADS](self._d_targets, self._d_bx, self._d_bv, brho, bp, wet, p_wet,
-                                               fcol, self.fluid_mass, origin, g.inv_cell, dims, f_start,
-                                               self.h, self.a_d, self.eta2, p.alpha, self.c0, p.nu,
-                                               self._d["bound_acc"])
-        self.__dict__["_stale"].add("bound_acc")
+            boundary_pass[blocks(nt), THREADS](self._d_targets, d["bx"], d["bv"], brho, bp, wet, p_wet, fcol,
+                                               md.fluid_mass, origin, g.inv_cell, dims, f_start, md.h, md.a_d,
+                                               md.eta2, p.alpha, md.c0, p.nu, d["bound_acc"])
+        self.state.mark_stale("bound_acc", "bound_wet")
         return acc, drho, bdrho, visc
 
-    def _time_step(self, acc, v, visc):
+    def time_step(self, acc, v, visc) -> float:
+        md = self.model
         n = acc.shape[0]
         if n == 0:
-            return self.params.cfl * self.h / self.c0
+            return md.params.cfl * md.h / md.c0
         a2 = self._buf("a2", n)
         v2 = self._buf("v2", n)
         K.squares[blocks(n), THREADS](acc, v, a2, v2)
-        return time_step_from_maxima(self.h, self.params.cfl, self.c0, _max(a2, init=0.0), _max(v2, init=0.0),
+        return time_step_from_maxima(md.h, md.params.cfl, md.c0, _max(a2, init=0.0), _max(v2, init=0.0),
                                      _max(visc, init=0.0))
 
-    # the step's four parts (FluidSystem.step) on device arrays
-    def _state_at_n(self):
-        d = self._d
-        n, m = self.n_fluid, self.n_bound
-        at_n = (self._buf("x0", (n, 3)), self._buf("v0", (n, 3)), self._buf("rho_n", n), self._buf("brho_n", m))
-        for buf, name in zip(at_n, ("fluid_x", "fluid_v", "fluid_rho", "bound_rho")):
-            if buf.size:
-                buf.copy_to_device(d[name])
-        return at_n
-
-    def predictor(self):
-        d, p = self._d, self.params
-        x0, v0, rho_n, brho_n = self._at_n
-        brho = d["bound_rho"]
-        acc, drho, bdrho, visc = self.forces(x0, v0, rho_n, brho)
-        dt = self._time_step(acc, v0, visc)
-        self.check_time_step(dt)
-        half = 0.5 * dt
+    def predictor_update(self, at_n, acc, drho, bdrho, half) -> None:
+        d, md = self._d, self.model
+        x0, v0, rho_n, brho_n = at_n
         K.predictor[blocks(self.n_fluid), THREADS](x0, v0, rho_n, acc, drho, half, d["fluid_x"], d["fluid_v"],
                                                    d["fluid_rho"])
-        if p.boundary == "dbc" and self.n_bound:
-            K.wall_predictor[blocks(self.n_bound), THREADS](brho_n, bdrho, half, p.rho0, brho)
-        self._mark_stale()
-        return dt
+        if md.dbc and self.n_bound:
+            K.wall_predictor[blocks(self.n_bound), THREADS](brho_n, bdrho, half, md.params.rho0, d["bound_rho"])
+        self.state.mark_stale()
 
-    def corrector(self, dt):
-        d, p = self._d, self.params
-        x0, v0, rho_n, brho_n = self._at_n
-        x, v, rho, brho = d["fluid_x"], d["fluid_v"], d["fluid_rho"], d["bound_rho"]
-        acc, drho, bdrho, visc = self.forces(x, v, rho, brho)
-        K.corrector[blocks(self.n_fluid), THREADS](x0, v0, rho_n, acc, drho, dt, x, v, rho)
-        if p.boundary == "dbc" and self.n_bound:
-            K.wall_corrector[blocks(self.n_bound), THREADS](brho_n, bdrho, dt, p.rho0, brho)
+    def corrector_update(self, at_n, acc, drho, bdrho, dt) -> None:
+        d, md = self._d, self.model
+        x0, v0, rho_n, brho_n = at_n
+        K.corrector[blocks(self.n_fluid), THREADS](x0, v0, rho_n, acc, drho, dt, d["fluid_x"], d["fluid_v"],
+                                                   d["fluid_rho"])
+        if md.dbc and self.n_bound:
+            K.wall_corrector[blocks(self.n_bound), THREADS](brho_n, bdrho, dt, md.params.rho0, d["bound_rho"])
         d["fluid_acc"].copy_to_device(acc)
-        self._mark_stale()
+        self.state.mark_stale()
 
-    def impermeable_walls(self):
+    def tank_planes(self) -> bool:
         """The tank's planes on the device (:func:`sphidem.sph.impermeability.tank_planes`), with the
         corrections added to ``penetration`` as on the CPU."""
-        if self.tank_size is None or not self.params.impermeable or self.n_fluid == 0:
-            return False
-        d = self._d
+        d, md = self._d, self.model
         n = self.n_fluid
         depth, dv = self._buf("imp_depth", n), self._buf("imp_dv", (n, 3))
-        K.tank_planes[blocks(n), THREADS](d["fluid_x"], d["fluid_v"], self._d_size, bool(self.open_top),
-                                          imp.MARGIN * self.params.dp, depth, dv)
-        self._mark_stale()
+        K.tank_planes[blocks(n), THREADS](d["fluid_x"], d["fluid_v"], self._d_size, bool(md.open_top),
+                                          imp.MARGIN * md.params.dp, depth, dv)
+        self.state.mark_stale("fluid_x", "fluid_v")
         return self._tally_walls(depth, dv)
 
     def _tally_walls(self, depth, dv):
@@ -301,37 +352,20 @@ class CudaFluidSystem(FluidSystem):
         ``penetration`` (:func:`sphidem.sph.impermeability.tally`); returns whether there were any."""
         n = depth.shape[0]
         out = [self._buf(f"imp_{k}", n) for k in ("hit", "volume", "impulse")]
-        K.corrections[blocks(n), THREADS](depth, dv, self.fluid_mass, self._d["fluid_rho"], *out)
+        K.corrections[blocks(n), THREADS](depth, dv, self.model.fluid_mass, self._d["fluid_rho"], *out)
         hits = _sum(out[0], init=0.0)
         if hits == 0.0:
             return False
-        c = self.penetration
+        c = self.state.penetration
         c["wall_corrections"] += float(hits)
         c["wall_volume"] += float(_sum(out[1], init=0.0))
         c["wall_impulse"] += float(_sum(out[2], init=0.0))
         c["max_depth"] = max(c["max_depth"], float(_max(depth, init=0.0)))
         return True
 
-    def outliers(self, size, open_top, tol, rho_lo, rho_hi):
-        """:meth:`FluidSystem.outliers` on the device; the masks come back only when a particle is
-        flagged."""
-        n = self.n_fluid
-        if n == 0:
-            return None, None
-        d = self._d
-        out, dense, flag = self._buf("out", n, np.bool_), self._buf("dense", n, np.bool_), self._buf("flag", n)
-        key = tuple(float(v) for v in size)
-        if self._bufs.get("size_key") != key:
-            self._bufs["size_key"] = key
-            self._bufs["size"] = cuda.to_device(np.asarray(key, REAL))
-        K.outliers[blocks(n), THREADS](d["fluid_x"], d["fluid_rho"], self._d_lo, self._d_hi, self._bufs["size"],
-                                       bool(open_top), tol, rho_lo, rho_hi, out, dense, flag)
-        if _sum(flag, init=0.0) == 0.0:
-            return None, None
-        return out.copy_to_host(), dense.copy_to_host()
-
-    def check_finite(self):
-        """The NaN guard on the device; the host names the particles only when one is found."""
+    def all_finite(self) -> bool:
+        """The NaN guard on the device; the host copies are refreshed when it fails (to name the
+        particles)."""
         d = self._d
         n, m = self.n_fluid, self.n_bound
         bad = 0.0
@@ -344,5 +378,88 @@ class CudaFluidSystem(FluidSystem):
             K.not_finite_1d[blocks(m), THREADS](d["bound_rho"], bflag)
             bad += _sum(bflag, init=0.0)
         if bad:
-            self._mark_stale()
-            super().check_finite()
+            self.state.mark_stale()
+        return not bad
+
+    # ------------------------------------------------------------------ guards and coupling
+    def outliers(self, size, open_top, tol, rho_lo, rho_hi):
+        """The exclusion test on the device; the masks come back only when a particle is flagged."""
+        n = self.n_fluid
+        if n == 0:
+            return None, None
+        d = self._d
+        out, dense, flag = self._buf("out", n, np.bool_), self._buf("dense", n, np.bool_), self._buf("flag", n)
+        key = ("size",) + tuple(float(v) for v in size)
+        (d_size,) = self._upload(key, lambda: (np.asarray(key[1:], REAL),))
+        K.outliers[blocks(n), THREADS](d["fluid_x"], d["fluid_rho"], self._d_lo, self._d_hi, d_size, bool(open_top),
+                                       tol, rho_lo, rho_hi, out, dense, flag)
+        if _sum(flag, init=0.0) == 0.0:
+            return None, None
+        return out.copy_to_host(), dense.copy_to_host()
+
+    def body_loads(self, centres):
+        """Fluid force and torque on bodies 0..B−1 about ``centres`` (B,3): (F, T), from the
+        boundary particles' accelerations on the device, in fixed chunks summed in chunk order."""
+        d = self._d
+        centres = np.ascontiguousarray(centres, REAL).reshape(-1, 3)
+        buf = cuda.to_device(np.zeros((CHUNKS, centres.shape[0], 6), REAL))
+        K.force_torque[blocks(CHUNKS), THREADS](self._d_targets, d["bx"], d["bound_acc"], float(self.model.bound_mass),
+                                                 d["bbody"], cuda.to_device(centres), buf)
+        tot = np.zeros((centres.shape[0], 6), REAL)
+        for part in buf.copy_to_host():
+            tot += part
+        return tot[:, :3].copy(), tot[:, 3:].copy()
+
+    @staticmethod
+    def _poses(*arrays):
+        return [cuda.to_device(np.ascontiguousarray(a, REAL)) for a in arrays]
+
+    def place_grains(self, layout, gx, rot, gv, gw) -> None:
+        """The grains' boundary particles at their poses, on the device (the poses go up)."""
+        d = self._d
+        body = self._upload("layout", lambda: layout, layout)
+        n = layout[0].shape[0]
+        K.place[blocks(n), THREADS](*body, *self._poses(gx, rot, gv, gw), d["bx"], d["bv"], d["bnormal"], d["bghost"])
+        self.boundary_moved()
+
+    def solid_surfaces(self, dem_model, gx, gv, gw, rot, bins, tank_size, open_top):
+        """:meth:`CpuFluid.solid_surfaces <sphidem.backends.cpu.fluid.CpuFluid.solid_surfaces>` on
+        the device: the tally and the impulses per grain are reductions in fixed chunks."""
+        d, md, m = self._d, self.model, dem_model
+        n = self.n_fluid
+        bufs = (self._buf("s_depth", (n, 3)), self._buf("s_who", (n, 3), INDEX), self._buf("s_dv", (n, 3, 3)),
+                self._buf("s_wall_depth", n), self._buf("s_wall_dv", (n, 3)))
+        depth, who, dv, wall_depth, wall_dv = bufs
+        sh = self._upload("shapes", lambda: (m.grain_shape.astype(INDEX), m.grain_radius.astype(REAL), m.phi_flat,
+                                             m.phi_start, m.phi_dims, m.phi_origin, m.phi_inv_h), m)
+        d_gx, d_rot, d_gv, d_gw = self._poses(gx, rot, gv, gw)
+        up = [cuda.to_device(np.ascontiguousarray(a)) for a in (bins.lo, bins.dims, bins.start, bins.order)]
+        size = np.asarray(tank_size if tank_size is not None else np.zeros(3), REAL)
+        dp = md.params.dp
+        K.solid_surfaces[blocks(n), THREADS](d["fluid_x"], d["fluid_v"], d_gx, d_gv, d_gw, d_rot, *sh, up[0],
+                                             float(bins.cell), up[1], up[2], up[3], tank_size is not None,
+                                             cuda.to_device(size), bool(open_top), imp.MARGIN * dp, dp, depth,
+                                             who, dv, wall_depth, wall_dv)
+        self.state.mark_stale("fluid_x", "fluid_v")
+        walls = self._tally_walls(wall_depth, wall_dv)
+        g = m.n_grains
+        buf = cuda.to_device(np.zeros((CHUNKS, g, 6), REAL))
+        stats = cuda.to_device(np.zeros((CHUNKS, 7), REAL))
+        K.grain_corrections[blocks(CHUNKS), THREADS](d["fluid_x"], d["fluid_rho"], float(md.fluid_mass), d_gx, depth,
+                                                      who, dv, buf, stats)
+        st = np.zeros(7, REAL)
+        for row in stats.copy_to_host():
+            st += row
+        if st[6] == 0.0:  # no particle met a grain
+            return walls, None
+        c = self.state.penetration
+        c["grain_corrections"] += float(st[0])
+        c["grain_volume"] += float(st[1])
+        c["grain_impulse"] += float(st[2])
+        for a, k in enumerate("xyz"):
+            c[f"grain_impulse_{k}"] += float(st[3 + a])
+        c["max_depth"] = max(c["max_depth"], float(_max(depth.reshape(3 * n), init=0.0)))
+        loads = np.zeros((g, 6), REAL)
+        for part in buf.copy_to_host():
+            loads += part
+        return walls, loads
