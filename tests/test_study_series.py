@@ -13,7 +13,7 @@ import math
 import numpy as np
 import pytest
 
-from sphidem.study.resolution_series import TOLERANCE, headline, series_table, verdict, write_series
+from sphidem.study.resolution_series import TOLERANCE, headline, load_series, series_table, verdict, write_series
 
 COARSE = ["pack.settle_time=0.03", "output.every=0.002", "probes.every=0.002", "case.t_end=0.004"]
 
@@ -99,6 +99,29 @@ def test_series_table_and_files(tmp_path):
         table = list(csv.DictReader(fh))
     assert {r["shape"] for r in table} == {"cube", "irregular"}
     assert table[0]["dp_8mm"] != ""
+
+
+def test_a_series_extended_from_an_earlier_series_json(tmp_path):
+    """The coarse resolutions from an earlier series.json (their run directories gone), the new
+    one from its runs: the same table as with every run at hand."""
+    dirs = {dp: {s: tmp_path / "runs" / f"dp{dp * 1e3:g}mm" / s for s in ("cube", "irregular")}
+            for dp in (0.02, 0.0125, 0.008)}
+    for dp, speed in ((0.02, 0.30), (0.0125, 0.26), (0.008, 0.25)):
+        for shape, d in dirs[dp].items():
+            _fake_run(d, speed=speed if shape == "cube" else 2 * speed)
+    (tmp_path / "all").mkdir()
+    (tmp_path / "old").mkdir()
+    (tmp_path / "new").mkdir()
+    full = write_series(tmp_path / "all", dirs)
+    write_series(tmp_path / "old", {dp: dirs[dp] for dp in (0.02, 0.0125)})
+    known = load_series(tmp_path / "old" / "series.json")
+    assert set(known) == {0.02, 0.0125} and known[0.02]["cube"]["mean_dx_1.3s"] == pytest.approx(330.0)
+    merged = write_series(tmp_path / "new", {0.008: dirs[0.008]}, known)
+    assert [(r["shape"], r["quantity"], r["converged"]) for r in merged] == \
+        [(r["shape"], r["quantity"], r["converged"]) for r in full]
+    for a, b in zip(merged, full):
+        assert a["values"] == pytest.approx(b["values"], nan_ok=True), a["quantity"]
+    assert (tmp_path / "new" / "series.md").read_text() == (tmp_path / "all" / "series.md").read_text()
 
 
 def test_bad_dp_list_is_one_line():

@@ -3,9 +3,11 @@
     .venv/bin/sphidem study dam-break-shapes --out runs/series --dp 0.02,0.0125 --side-by-side
     .venv/bin/python docs/validation/dam_break_grains/collect.py runs/series
 
-A series directory (``dp<mm>mm/`` subfolders and series.*) gives its series table and plot
-here and one subfolder per resolution (``dp12.5mm/``, ``dp20mm/``); a single study directory
-(``cube/`` and ``irregular/``) gives its resolution's subfolder. Each subfolder gets the
+A series directory (``dp<mm>mm/`` subfolders, e.g. ``--out runs/series/dp10mm --dp 0.01`` for one
+more resolution) gives one subfolder per resolution here (``dp12.5mm/``, ``dp20mm/``) and the
+series table and plot, written anew from its runs and, for the resolutions it does not hold,
+the values of the series already here (``series.json``: the earlier runs need not be kept); a
+single study directory (``cube/`` and ``irregular/``) gives its resolution's subfolder. Each subfolder gets the
 comparison tables and plots, the paper's trends (trends.md), the settled packs' arrangement,
 and per pack the final picture, the pack-motion and leak tables and a short run summary.
 """
@@ -15,7 +17,8 @@ import shutil
 import sys
 from pathlib import Path
 
-from sphidem.study.dam_break_shapes import compare
+from sphidem.study.dam_break_shapes import SHAPES, compare
+from sphidem.study.resolution_series import load_series, write_series
 
 HERE = Path(__file__).parent
 
@@ -44,11 +47,14 @@ def collect(study: Path) -> dict:
 
 
 study = Path(sys.argv[1])
-if (study / "series.csv").exists():
-    for sub in sorted(study.glob("dp*mm")):
+subs = sorted(study.glob("dp*mm"))
+if subs:
+    runs = {}
+    for sub in subs:
         print(sub.name, json.dumps(collect(sub)))
-    for name in ("series.csv", "series.md", "series.json", "series.png"):
-        shutil.copy(study / name, HERE / name)
+        runs[json.loads((sub / "cube" / "summary.json").read_text())["dp"]] = {s: sub / s for s in SHAPES}
+    known = load_series(HERE / "series.json") if (HERE / "series.json").exists() else {}
+    write_series(HERE, runs, {dp: v for dp, v in known.items() if dp not in runs})
     print((HERE / "series.md").read_text())
 else:
     print(json.dumps(collect(study), indent=2))

@@ -82,15 +82,28 @@ def verdict(values: dict[float, float]) -> tuple[float, bool | None]:
     return float(rel), bool(rel < TOLERANCE)
 
 
-def series_table(runs: dict[float, dict[str, Path]]) -> list[dict]:
+def load_series(path: Path) -> dict[float, dict[str, dict[str, float]]]:
+    """{dp: {shape: {quantity: value}}} from a ``series.json`` written by :func:`write_series`
+    (the values of earlier runs, whose run directories need not be kept)."""
+    known: dict[float, dict[str, dict[str, float]]] = {}
+    for r in json.loads(Path(path).read_text()):
+        for dp, v in r["values"].items():
+            known.setdefault(float(dp), {}).setdefault(r["shape"], {})[r["quantity"]] = float(v)
+    return known
+
+
+def series_table(runs: dict[float, dict[str, Path]], known=None) -> list[dict]:
     """Rows {shape, quantity, description, unit, values {dp: v}, relative_difference, converged}
-    from {dp: {shape: run directory}}."""
-    heads = {dp: {s: headline(d) for s, d in by_shape.items()} for dp, by_shape in runs.items()}
-    shapes = sorted({s for by_shape in runs.values() for s in by_shape})
+    from {dp: {shape: run directory}}, and ``known`` {dp: {shape: {quantity: value}}}
+    (:func:`load_series`) for the runs not given as directories."""
+    heads = {dp: dict(by_shape) for dp, by_shape in (known or {}).items()}
+    for dp, by_shape in runs.items():
+        heads.setdefault(dp, {}).update({s: headline(d) for s, d in by_shape.items()})
+    shapes = sorted({s for by_shape in heads.values() for s in by_shape})
     rows = []
     for shape in shapes:
         for key, desc, unit in QUANTITIES:
-            values = {dp: heads[dp][shape][key] for dp in sorted(runs) if shape in heads[dp]}
+            values = {dp: heads[dp][shape].get(key, float("nan")) for dp in sorted(heads) if shape in heads[dp]}
             rel, ok = verdict(values)
             rows.append({"shape": shape, "quantity": key, "description": desc, "unit": unit, "values": values,
                          "relative_difference": rel, "converged": ok})
@@ -101,11 +114,12 @@ def _word(ok) -> str:
     return {True: "converged", False: "not converged", None: "one resolution"}[ok]
 
 
-def write_series(out: Path, runs: dict[float, dict[str, Path]]) -> list[dict]:
-    """``series.csv``, ``series.md``, ``series.json`` and ``series.png`` in ``out``; the rows."""
+def write_series(out: Path, runs: dict[float, dict[str, Path]], known=None) -> list[dict]:
+    """``series.csv``, ``series.md``, ``series.json`` and ``series.png`` in ``out``; the rows
+    (``known``: see :func:`series_table`)."""
     out = Path(out)
-    rows = series_table(runs)
-    dps = sorted(runs, reverse=True)  # coarse to fine, left to right
+    rows = series_table(runs, known)
+    dps = sorted(set(runs) | set(known or {}), reverse=True)  # coarse to fine, left to right
     with open(out / "series.csv", "w", newline="") as fh:
         w = csv.writer(fh)
         w.writerow(["shape", "quantity", "unit", *(f"dp_{dp * 1e3:g}mm" for dp in dps),
@@ -164,4 +178,5 @@ def _plot(path, rows, dps):
     plt.close(fig)
 
 
-__all__ = ["QUANTITIES", "TOLERANCE", "dp_label", "headline", "series_table", "verdict", "write_series"]
+__all__ = ["QUANTITIES", "TOLERANCE", "dp_label", "headline", "load_series", "series_table", "verdict",
+           "write_series"]
