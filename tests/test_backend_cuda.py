@@ -161,6 +161,34 @@ def test_steps_on_the_device_equal_the_cpu(boundary):
     assert b.state.t == pytest.approx(a.state.t, rel=1e-13)
 
 
+def test_a_restored_checkpoint_and_an_exclusion_on_the_device_equal_the_cpu():
+    """The state's host-side operations: a checkpoint of a system after one step restored into a
+    freshly built one (the backend's ``load``), a particle excluded, one more step; on each backend
+    the same as the system that went on without the checkpoint, and the two backends alike."""
+    from sphidem.run import checkpoint
+
+    restored = {}
+    for backend in ("cpu", "cuda"):
+        s = _tiny_tank(backend, "dbc")
+        s.step()
+        saved = {k: np.array(v) for k, v in checkpoint.fluid_arrays(s).items()}
+        r = _tiny_tank(backend, "dbc")
+        checkpoint.restore_fluid(r, saved)
+        for sys_ in (s, r):
+            assert sys_.exclude_fluid(sys_.state.fluid_id == 4).tolist() == [4]
+            sys_.step()
+        assert r.state.n_steps == 2 and r.n_fluid == 11 and r.state.n_excluded == 1
+        for name in ("fluid_x", "fluid_v", "fluid_rho", "fluid_id", "bound_rho"):
+            np.testing.assert_array_equal(getattr(r.state, name), getattr(s.state, name), err_msg=name)
+        restored[backend] = r
+    a, b = restored["cpu"].state, restored["cuda"].state
+    fa, fb = np.argsort(a.fluid_id), np.argsort(b.fluid_id)
+    np.testing.assert_array_equal(a.fluid_id[fa], b.fluid_id[fb])
+    np.testing.assert_allclose(b.fluid_x[fb], a.fluid_x[fa], rtol=0, atol=1e-16)
+    np.testing.assert_allclose(b.fluid_v[fb], a.fluid_v[fa], rtol=0, atol=1e-12 * np.abs(a.fluid_v).max())
+    np.testing.assert_allclose(b.fluid_rho[fb], a.fluid_rho[fa], rtol=1e-13)
+
+
 def test_mixed_precision_steps_on_the_device_equal_the_cpu_to_float32():
     """run.precision = "mixed" on both backends: the same float32 pair terms (to a few u =
     2⁻²⁴ ≈ 6e-8: the simulator runs them as NumPy float32, whose sqrt and division round as the

@@ -51,9 +51,7 @@ def require(name: str, source: str = "run") -> str:
 def fluid_backend(name: str):
     """The fluid backend class of backend ``name`` (:class:`~sphidem.backends.cpu.fluid.CpuFluid` or
     :class:`~sphidem.backends.cuda.fluid.CudaFluid`; the CUDA module is imported only when asked)."""
-    if name not in BACKENDS:
-        raise InputError("run", f"must be one of {BACKENDS}, got {name!r}", field="backend")
-    if name == "cuda":
+    if require(name) == "cuda":
         from .cuda.fluid import CudaFluid
 
         return CudaFluid

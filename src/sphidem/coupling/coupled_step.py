@@ -100,14 +100,13 @@ class CoupledSystem:
         s = self.state
         rot = rotation_matrices(s.q)
         self.fluid.backend.place_grains(self.layout, s.x, rot, s.v, s.omega)
-        if self.ghost_in_solid == "particle":  # the CPU backend only: its host arrays are the live ones
+        if self.ghost_in_solid == "particle":  # backends with ghost_particles: their host arrays are the live ones
             b = self.fluid.state.bound
             b.ghost[self.wall_index] = self.wall_ghost
             model = self.dem.model
             self.covered = covered_ghosts(b.ghost, b.body, s.x, rot, model.shapes, model.grain_shape,
                                           model.grain_radius, self.tank_size, self.open_top)
             b.ghost[self.covered] = b.x[self.covered]
-        self.fluid.boundary_moved()
 
     # ------------------------------------------------------------------ fluid → grains
     def fluid_loads(self):
@@ -151,8 +150,7 @@ class CoupledSystem:
         if f.n_fluid == 0 or model.n_grains == 0:
             return f.impermeable_walls()
         bins = imp.GrainBins(s.x, model.grain_radius)
-        walls, loads = f.backend.solid_surfaces(model, s.x, s.v, s.omega, rotation_matrices(s.q), bins,
-                                                self.tank_size, self.open_top)
+        walls, loads = f.backend.solid_surfaces(model, s.x, s.v, s.omega, rotation_matrices(s.q), bins)
         if loads is None:
             return walls
         free = ~model.grain_fixed

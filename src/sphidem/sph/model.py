@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -18,8 +19,11 @@ from ..physics.eos import sound_speed, tait_b
 from ..precision import REAL
 from .neighbours import CellGrid
 
+if TYPE_CHECKING:  # system.py imports this module
+    from .system import FluidParameters
 
-@dataclass(frozen=True)
+
+@dataclass(frozen=True, eq=False)
 class FluidModel:
     """Constants of one fluid system (SI).
 
@@ -31,7 +35,7 @@ class FluidModel:
     open_top: the tank [0, size] whose planes are impermeable (None: no tank planes).
     """
 
-    params: object
+    params: "FluidParameters"
     h: float
     a_d: float
     eta2: float
@@ -83,6 +87,11 @@ class FluidModel:
         p = self.params
         return {"pressure": p.rho0 * self.g * 2.0 * self.h, "hydrostatic": math.inf,
                 "none": -math.inf}[p.mdbc_dry]
+
+    @property
+    def tank_box(self) -> np.ndarray:
+        """(3,) m: ``tank_size``, or zeros when there are no tank planes (the kernels take an array)."""
+        return self.tank_size if self.tank_size is not None else np.zeros(3, REAL)
 
     @property
     def dbc(self) -> bool:

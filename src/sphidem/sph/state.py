@@ -21,6 +21,9 @@ from .neighbours import build_cell_list, neighbour_pairs
 FLUID_ARRAYS = ("fluid_x", "fluid_v", "fluid_rho", "fluid_acc", "fluid_id")
 """The per-fluid-particle arrays, re-ordered together."""
 
+BOUND_ARRAYS = ("bound_rho", "bound_acc", "bound_wet", "bound_id")
+"""The per-boundary-particle arrays beside ``bound`` (its x, v, normal, ghost, body)."""
+
 EXCLUSION_REASONS = ("top", "wall", "density")
 
 
@@ -32,7 +35,7 @@ class FluidState:
     corrector's), fluid_id (N,) original index; bound: the
     :class:`~sphidem.sph.boundary.BoundaryParticles` (x, v, normal, ghost, body), bound_rho (M,)
     kg/m³, bound_acc (M,3) m/s² (the fluid acceleration each body particle received, for the
-    coupling), bound_wet (M,) mDBC wet flags of the last force evaluation, bound_id (M,) original
+    coupling, and each fixed wall particle with ``wall_loads``), bound_wet (M,) mDBC wet flags of the last force evaluation, bound_id (M,) original
     index; t s, n_steps; wall_time s spent stepping; n_excluded and excluded_by (reason → count,
     set by the run's guard); penetration: the impermeability corrections so far
     (:data:`sphidem.sph.impermeability.COUNTERS`); dt_first: the first time step (s), the scale of
@@ -57,8 +60,9 @@ class FluidState:
     penetration: dict = field(default_factory=imp.new_counters)
     dt_first: float | None = None
 
-    ARRAYS = ("fluid_x", "fluid_v", "fluid_rho", "fluid_id", "fluid_acc", "bound_rho", "bound_acc", "bound_id")
-    """What a checkpoint keeps of the arrays (with ``bound``'s fields)."""
+    ARRAYS = FLUID_ARRAYS + ("bound_rho", "bound_acc", "bound_id")
+    """What a checkpoint keeps of the arrays (with ``bound``'s fields; the wet flags are made
+    anew by each force evaluation)."""
 
     @classmethod
     def initial(cls, model, fluid_x, bound, fluid_v=None, fluid_rho=None, bound_rho=None) -> "FluidState":

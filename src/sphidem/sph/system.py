@@ -52,7 +52,7 @@ class FluidParameters:
     dt falls below this (s), None = 1e-4 × the first time step; wall_loads: also compute the
     fluid acceleration a_b of the fixed wall particles (the load on the tank; off, it is 0 and
     the boundary pass skips that work); impermeable: put fluid particles found behind the tank's
-    planes (``FluidSystem.tank_size``) back on them, see :mod:`sphidem.sph.impermeability`;
+    planes (``FluidModel.tank_size``) back on them, see :mod:`sphidem.sph.impermeability`;
     precision: "float64" or "mixed", float32 pair arithmetic in the fluid and boundary passes
     (:data:`sphidem.precision.PRECISIONS`; mDBC's 4×4 solve stays float64).
     """
@@ -113,8 +113,9 @@ class FluidSystem:
     (:meth:`step` calls them in turn); a coupling calls them itself, moving the bodies' boundary
     particles in between (through the backend) and saying so with :meth:`boundary_moved`.
     :meth:`run` is a small loop with per-step callbacks. Host code reads the arrays from
-    :attr:`state` (on CUDA a copy, refreshed once per change) and changes them through the
-    backend's operations or by assigning a whole array.
+    :attr:`state` (on CUDA a copy, refreshed once per change); it may assign a whole fluid or
+    boundary density array (on CUDA it goes to the device), and changes the particles
+    themselves through the backend (``exclude``, ``add_boundary``, ``load`` a whole state).
     """
 
     def __init__(self, model: FluidModel, state: FluidState, backend="cpu"):
@@ -191,6 +192,7 @@ class FluidSystem:
         """Forces at n, the time step from them, and the state to n + ½; returns dt (s)."""
         b = self.backend
         at_n = self._at_n
+        # the walls' densities: the live array, which mDBC overwrites from the ghosts (DBC: ρ_b^n)
         acc, drho, bdrho, visc = b.forces(*at_n[:3], b.current()[3])
         dt = b.time_step(acc, at_n[1], visc)
         self.check_time_step(dt)
@@ -226,8 +228,7 @@ class FluidSystem:
         step (writers keep their own schedules, see :class:`Every`)."""
         for cb in callbacks:
             cb(self)
-        s = self.state
-        while s.t < t_end - 1e-12 and (max_steps is None or s.n_steps < max_steps):
+        while self.state.t < t_end - 1e-12 and (max_steps is None or self.state.n_steps < max_steps):
             self.step()
             for cb in callbacks:
                 cb(self)

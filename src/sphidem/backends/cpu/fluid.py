@@ -31,19 +31,19 @@ from ...sph.chunks import ChunkBuffers, wall_rates
 from ...sph.columns import pack_columns
 from ...sph.neighbours import build_cell_list
 from ...threads import threads_for
+from ..fluid_base import FluidBackend
 
 
-class CpuFluid:
+class CpuFluid(FluidBackend):
     """The CPU fluid backend (``run.backend = "cpu"``): see the module text for its operations."""
 
     name = "cpu"
     ghost_particles = True
-    """It has ``sph.ghost_in_solid = "particle"`` (mDBC ghosts inside another solid)."""
 
-    def __init__(self, model, state, parallel: bool | None = None):
+    def __init__(self, model, state):
         self.model = model
         self.state = state
-        self.parallel = model.params.parallel if parallel is None else bool(parallel)
+        self.parallel = bool(model.params.parallel)
         mixed = model.params.precision == "mixed"
         self._fluid_pass = inter.fluid_pass_mixed if mixed else inter.fluid_pass_parallel
         self._bpass = bnd.boundary_pass_mixed if mixed else bnd.boundary_pass_parallel
@@ -58,49 +58,25 @@ class CpuFluid:
         return threads_for(self.parallel, fn, *args)
 
     # ------------------------------------------------------------------ the state
-    @property
-    def n_fluid(self) -> int:
-        return self.state.fluid_x.shape[0]
-
-    @property
-    def n_bound(self) -> int:
-        return len(self.state.bound)
-
-    def boundary_changed(self) -> None:
-        """The boundary particles were replaced (added, re-ordered, restored): the derived lists."""
-        s = self.state
-        # the boundary pass: the bodies' particles need their acceleration (the fluid load), the
-        # fixed walls only with wall_loads (their DBC density rate comes from the fluid pass)
-        acc = (s.bound.body >= 0) | self.model.params.wall_loads
-        self.acc_targets = np.nonzero(acc)[0].astype(INDEX)
-        self.has_bodies = bool(np.any(s.bound.body >= 0))
-        self._bound_list = None
-
     def load(self, state) -> None:
         """Take ``state`` (a :class:`~sphidem.sph.state.FluidState` of this model, e.g. from a
         checkpoint) as the state."""
         self.state = state
         self.boundary_changed()
 
+    def boundary_changed(self) -> None:
+        super().boundary_changed()
+        self._bound_list = None
+
     def boundary_moved(self) -> None:
         """The bodies' boundary particles (x, v, ghost, normal) were moved in place: their cell
         list is rebuilt at the next force evaluation."""
         self._bound_list = None
 
-    def add_boundary(self, particles, rho) -> None:
-        """Append boundary particles with densities ``rho`` and re-sort the boundary by cell."""
-        self.state.append_boundary(particles, rho)
-        self.state.sort_boundary(self.model.grid)
-        self.boundary_changed()
-
     def resort(self) -> None:
         """Re-order the fluid arrays by cell (counting sort) for memory locality."""
         _, order = build_cell_list(self.state.fluid_x, self.model.grid)
         self.state.reorder_fluid(order)
-
-    def exclude(self, mask) -> np.ndarray:
-        """Remove the fluid particles of ``mask``; returns their ids."""
-        return self.state.remove_fluid(~np.asarray(mask, bool))
 
     # ------------------------------------------------------------------ the step
     def current(self):
@@ -111,13 +87,6 @@ class CpuFluid:
     def at_n(self):
         """Copies of (r, v, ρ, ρ_b), the state the corrector starts from again."""
         return tuple(a.copy() for a in self.current())
-
-    def pressure(self, rho):
-        """Tait pressure (Pa) of densities ``rho``."""
-        p = self.model.params
-        out = np.empty_like(rho)
-        self._run(self._pressure, rho, p.rho0, self.model.b_tait, p.p_min, out)
-        return out
 
     def forces(self, fx, fv, frho, brho):
         """One interaction: returns (acc (N,3), dρ/dt (N,), boundary dρ/dt (M,), visc (N,)).
@@ -196,7 +165,7 @@ class CpuFluid:
         if self._plane_buf is None or self._plane_buf[0].shape[0] != n:
             self._plane_buf = (np.empty(n, REAL), np.empty((n, 3), REAL))
         depth, dv = self._plane_buf
-        self._run(imp.tank_planes, s.fluid_x, s.fluid_v, md.tank_size, bool(md.open_top),
+        self._run(imp.tank_planes, s.fluid_x, s.fluid_v, md.tank_box, bool(md.open_top),
                   imp.MARGIN * md.params.dp, depth, dv)
         return imp.tally(s.penetration, "wall", depth, dv, md.fluid_mass, s.fluid_rho)
 
@@ -230,7 +199,7 @@ class CpuFluid:
         place(*layout, gx, rot, gv, gw, b.x, b.v, b.normal, b.ghost)
         self.boundary_moved()
 
-    def solid_surfaces(self, dem_model, gx, gv, gw, rot, bins, tank_size, open_top):
+    def solid_surfaces(self, dem_model, gx, gv, gw, rot, bins):
         """Fluid particles inside a grain (φ > 0) or behind a tank wall back onto the surface
         (:func:`sphidem.sph.impermeability.solid_surfaces`), tallied in ``penetration``. Returns
         (any moved against a wall, the impulse and its moment about each grain's centre (G, 6),
@@ -243,12 +212,11 @@ class CpuFluid:
                                    np.empty(n, REAL), np.empty((n, 3), REAL))
         depth, who, dv, wall_depth, wall_dv = buf
         m = dem_model
-        size = np.asarray(tank_size if tank_size is not None else np.zeros(3), REAL)
         dp = md.params.dp
         self._run(imp.solid_surfaces, s.fluid_x, s.fluid_v, gx, gv, gw, rot, m.grain_shape, m.grain_radius,
                   m.phi_flat, m.phi_start, m.phi_dims, m.phi_origin, m.phi_inv_h, bins.lo, bins.cell, bins.dims,
-                  bins.start, bins.order, tank_size is not None, size, bool(open_top), imp.MARGIN * dp, dp, depth,
-                  who, dv, wall_depth, wall_dv)
+                  bins.start, bins.order, md.tank_size is not None, md.tank_box, bool(md.open_top), imp.MARGIN * dp,
+                  dp, depth, who, dv, wall_depth, wall_dv)
         walls = imp.tally(s.penetration, "wall", wall_depth, wall_dv, md.fluid_mass, s.fluid_rho)
         hit = who >= 0
         if not hit.any():

@@ -5,142 +5,34 @@ lists them), with kernels of :mod:`.kernels` for each: cell lists, mDBC, the flu
 passes, the DBC walls' rate, the time step's maxima, the symplectic updates, the tank's planes
 and the grains' impermeability, the NaN guard, the grains' boundary particles and the fluid load
 per grain. Per step only a few scalars come back (the time step's three maxima, the guard's
-count, the corrections' count).
-
-The state is a :class:`DeviceFluidState`: its arrays (:data:`STATE`, and the boundary
-particles) are on the device; host code that reads one gets a copy (refreshed once per change,
-so at most once per step), and host code that assigns one (an exclusion, a restored checkpoint)
-sends it to the device. Host code must not change them in place.
+count, the corrections' count). The state is a :class:`~.state.DeviceFluidState` (host copies
+when read); exclusions and a restored checkpoint (:meth:`CudaFluid.load`) go through the host.
 """
 
 from __future__ import annotations
-
-from dataclasses import fields
 
 import numpy as np
 from numba import cuda
 
 from ...precision import INDEX, REAL
 from ...sph import impermeability as imp
-from ...sph import interaction as inter
 from ...sph.integrator import time_step_from_maxima
-from ...sph.state import FluidState
+from ..fluid_base import FluidBackend
 from . import kernels as K
 from .cells import CHUNKS, THREADS, blocks, build_cell_list
-
-STATE = ("fluid_x", "fluid_v", "fluid_rho", "fluid_acc", "fluid_id", "bound_rho", "bound_acc", "bound_wet")
-"""The FluidState arrays held on the device (with the boundary particles' x, v, normal, ghost, body)."""
-
-BOUND_KEYS = (("x", "bx", REAL), ("v", "bv", REAL), ("normal", "bnormal", REAL), ("ghost", "bghost", REAL),
-              ("body", "bbody", INDEX))
+from .state import DeviceFluidState
 
 _max = cuda.reduce(lambda a, b: max(a, b))
 _sum = cuda.reduce(lambda a, b: a + b)
 
 
-class _OnDevice:
-    """A state array of :class:`DeviceFluidState`: on the device once the state is uploaded; a
-    host read copies it back (once per change), a host assignment copies it to the device."""
-
-    def __set_name__(self, owner, name):
-        self.name = name
-
-    def __get__(self, obj, owner=None):
-        if obj is None:
-            return self
-        d = obj.__dict__
-        host = d.setdefault("_host", {})
-        dev = d.get("_dev")
-        if dev is not None and self.name in d["_stale"]:
-            host[self.name] = dev[self.name].copy_to_host()
-            d["_stale"].discard(self.name)
-        return host.get(self.name)
-
-    def __set__(self, obj, value):
-        d = obj.__dict__
-        d.setdefault("_host", {})[self.name] = value
-        d.setdefault("_stale", set()).discard(self.name)
-        if d.get("_dev") is not None and value is not None:
-            d["_dev"][self.name] = cuda.to_device(np.ascontiguousarray(value))
-
-
-class DeviceFluidState(FluidState):
-    """A :class:`~sphidem.sph.state.FluidState` whose arrays live on the device (module text)."""
-
-    fluid_x = _OnDevice()
-    fluid_v = _OnDevice()
-    fluid_rho = _OnDevice()
-    fluid_acc = _OnDevice()
-    fluid_id = _OnDevice()
-    bound_rho = _OnDevice()
-    bound_acc = _OnDevice()
-    bound_wet = _OnDevice()
-
-    @classmethod
-    def of(cls, state: FluidState) -> "DeviceFluidState":
-        """A device copy of ``state``."""
-        obj = cls.__new__(cls)
-        obj.__dict__.update(_host={}, _stale=set(), _dev=None)
-        for f in fields(FluidState):
-            setattr(obj, f.name, getattr(state, f.name))
-        dev = {name: cuda.to_device(np.ascontiguousarray(obj.__dict__["_host"][name])) for name in STATE}
-        obj.__dict__["_dev"] = dev
-        obj._upload_bound(obj.__dict__["_bound"])
-        return obj
-
-    @property
-    def dev(self) -> dict:
-        """The device arrays by name (:data:`STATE`, and bx, bv, bnormal, bghost, bbody)."""
-        return self.__dict__["_dev"]
-
-    def mark_stale(self, *names) -> None:
-        """The device arrays ``names`` (all of :data:`STATE` when none) changed on the device."""
-        self.__dict__["_stale"].update(names or STATE)
-
-    def _upload_bound(self, b) -> None:
-        dev = self.__dict__["_dev"]
-        for name, key, dtype in BOUND_KEYS:
-            dev[key] = cuda.to_device(np.ascontiguousarray(getattr(b, name), dtype))
-
-    @property
-    def bound(self):
-        d = self.__dict__
-        if d.get("_bound_stale"):
-            b = d["_bound"]
-            for name, key, _ in BOUND_KEYS[:4]:
-                setattr(b, name, d["_dev"][key].copy_to_host())
-            d["_bound_stale"] = False
-        return d["_bound"]
-
-    @bound.setter
-    def bound(self, value):
-        d = self.__dict__
-        d["_bound"] = value
-        d["_bound_stale"] = False
-        if d.get("_dev") is not None:
-            self._upload_bound(value)
-
-    def bound_moved(self) -> None:
-        """The boundary particles' x, v, normal and ghost changed on the device."""
-        self.__dict__["_bound_stale"] = True
-
-    @property
-    def n_fluid(self) -> int:
-        return self.dev["fluid_x"].shape[0]
-
-    @property
-    def n_bound(self) -> int:
-        return self.dev["bx"].shape[0]
-
-
-class CudaFluid:
+class CudaFluid(FluidBackend):
     """The CUDA fluid backend (``run.backend = "cuda"``): the operations of
     :class:`~sphidem.backends.cpu.fluid.CpuFluid` on device arrays, the same results up to
     round-off (the pair sums run in one order per particle instead of the CPU's vector lanes)."""
 
     name = "cuda"
-    ghost_particles = False
-    """No ``sph.ghost_in_solid = "particle"`` yet (stops at set-up with the field named)."""
+    ghost_particles = False  # no sph.ghost_in_solid = "particle" yet: stops at set-up with the field named
 
     def __init__(self, model, state):
         self.model = model
@@ -153,8 +45,7 @@ class CudaFluid:
         self._d_dims = cuda.to_device(np.ascontiguousarray(md.grid.dims4, INDEX))
         self._d_lo = cuda.to_device(np.ascontiguousarray(md.domain_lo, REAL))
         self._d_hi = cuda.to_device(np.ascontiguousarray(md.domain_hi, REAL))
-        size = md.tank_size if md.tank_size is not None else np.zeros(3)
-        self._d_size = cuda.to_device(np.ascontiguousarray(size, REAL))
+        self._d_size = cuda.to_device(np.ascontiguousarray(md.tank_box, REAL))
         self.boundary_changed()
 
     # ------------------------------------------------------------------ device bookkeeping
@@ -179,26 +70,14 @@ class CudaFluid:
         return hit[1]
 
     # ------------------------------------------------------------------ the state
-    @property
-    def n_fluid(self) -> int:
-        return self.state.n_fluid
-
-    @property
-    def n_bound(self) -> int:
-        return self.state.n_bound
-
     def load(self, state) -> None:
         """Take ``state`` (host arrays, e.g. from a checkpoint) as the state, on the device."""
         self.state = DeviceFluidState.of(state)
         self.boundary_changed()
 
     def boundary_changed(self) -> None:
-        """The boundary particles were replaced: the targets of the boundary pass, the cell list."""
-        body = self.state.bound.body
-        acc = (body >= 0) | self.model.params.wall_loads
-        self.acc_targets = np.nonzero(acc)[0].astype(INDEX)
+        super().boundary_changed()
         self._d_targets = cuda.to_device(np.ascontiguousarray(self.acc_targets, INDEX))
-        self.has_bodies = bool(np.any(body >= 0))
         self._d_bound_list = None
 
     def boundary_moved(self) -> None:
@@ -206,13 +85,6 @@ class CudaFluid:
         the cell list is rebuilt at the next force evaluation."""
         self.state.bound_moved()
         self._d_bound_list = None
-
-    def add_boundary(self, particles, rho) -> None:
-        """Append boundary particles with densities ``rho`` and re-sort the boundary by cell
-        (on the host: a set-up step)."""
-        self.state.append_boundary(particles, rho)
-        self.state.sort_boundary(self.model.grid)
-        self.boundary_changed()
 
     def resort(self) -> None:
         """Re-order the fluid arrays by cell on the device."""
@@ -231,12 +103,9 @@ class CudaFluid:
             d[name] = out
         self.state.mark_stale("fluid_x", "fluid_v", "fluid_acc", "fluid_rho", "fluid_id")
 
-    def exclude(self, mask) -> np.ndarray:
-        """Remove the fluid particles of ``mask`` (on the host; the kept arrays go back up)."""
-        return self.state.remove_fluid(~np.asarray(mask, bool))
-
     # ------------------------------------------------------------------ the step
     def current(self):
+        """The live device (r, v, ρ, ρ_b)."""
         d = self._d
         return d["fluid_x"], d["fluid_v"], d["fluid_rho"], d["bound_rho"]
 
@@ -248,13 +117,6 @@ class CudaFluid:
             if buf.size:
                 buf.copy_to_device(live)
         return at_n
-
-    def pressure(self, rho):
-        """Tait pressure (Pa) of host densities ``rho`` (for probes: on the host)."""
-        p = self.model.params
-        out = np.empty_like(rho)
-        inter.pressure_parallel(rho, p.rho0, self.model.b_tait, p.p_min, out)
-        return out
 
     def forces(self, fx, fv, frho, brho):
         """One interaction on device arrays: returns device (acc, dρ/dt, boundary dρ/dt, visc);
@@ -303,10 +165,11 @@ class CudaFluid:
             boundary_pass[blocks(nt), THREADS](self._d_targets, d["bx"], d["bv"], brho, bp, wet, p_wet, fcol,
                                                md.fluid_mass, origin, g.inv_cell, dims, f_start, md.h, md.a_d,
                                                md.eta2, p.alpha, md.c0, p.nu, d["bound_acc"])
-        self.state.mark_stale("bound_acc", "bound_wet")
+        self.state.mark_stale("bound_acc", "bound_wet", *(() if md.dbc else ("bound_rho",)))
         return acc, drho, bdrho, visc
 
     def time_step(self, acc, v, visc) -> float:
+        """The time step (s) from the device maxima of |a|², |v|² and the viscous rate."""
         md = self.model
         n = acc.shape[0]
         if n == 0:
@@ -318,6 +181,7 @@ class CudaFluid:
                                      _max(visc, init=0.0))
 
     def predictor_update(self, at_n, acc, drho, bdrho, half) -> None:
+        """The state to n + ½ on the device (``half`` = ½dt)."""
         d, md = self._d, self.model
         x0, v0, rho_n, brho_n = at_n
         K.predictor[blocks(self.n_fluid), THREADS](x0, v0, rho_n, acc, drho, half, d["fluid_x"], d["fluid_v"],
@@ -327,6 +191,7 @@ class CudaFluid:
         self.state.mark_stale()
 
     def corrector_update(self, at_n, acc, drho, bdrho, dt) -> None:
+        """The state to n + 1 on the device; ``acc`` kept as ``fluid_acc``."""
         d, md = self._d, self.model
         x0, v0, rho_n, brho_n = at_n
         K.corrector[blocks(self.n_fluid), THREADS](x0, v0, rho_n, acc, drho, dt, d["fluid_x"], d["fluid_v"],
@@ -422,7 +287,7 @@ class CudaFluid:
         K.place[blocks(n), THREADS](*body, *self._poses(gx, rot, gv, gw), d["bx"], d["bv"], d["bnormal"], d["bghost"])
         self.boundary_moved()
 
-    def solid_surfaces(self, dem_model, gx, gv, gw, rot, bins, tank_size, open_top):
+    def solid_surfaces(self, dem_model, gx, gv, gw, rot, bins):
         """:meth:`CpuFluid.solid_surfaces <sphidem.backends.cpu.fluid.CpuFluid.solid_surfaces>` on
         the device: the tally and the impulses per grain are reductions in fixed chunks."""
         d, md, m = self._d, self.model, dem_model
@@ -434,12 +299,11 @@ class CudaFluid:
                                              m.phi_start, m.phi_dims, m.phi_origin, m.phi_inv_h), m)
         d_gx, d_rot, d_gv, d_gw = self._poses(gx, rot, gv, gw)
         up = [cuda.to_device(np.ascontiguousarray(a)) for a in (bins.lo, bins.dims, bins.start, bins.order)]
-        size = np.asarray(tank_size if tank_size is not None else np.zeros(3), REAL)
         dp = md.params.dp
         K.solid_surfaces[blocks(n), THREADS](d["fluid_x"], d["fluid_v"], d_gx, d_gv, d_gw, d_rot, *sh, up[0],
-                                             float(bins.cell), up[1], up[2], up[3], tank_size is not None,
-                                             cuda.to_device(size), bool(open_top), imp.MARGIN * dp, dp, depth,
-                                             who, dv, wall_depth, wall_dv)
+                                             float(bins.cell), up[1], up[2], up[3], md.tank_size is not None,
+                                             self._d_size, bool(md.open_top), imp.MARGIN * dp, dp, depth, who, dv,
+                                             wall_depth, wall_dv)
         self.state.mark_stale("fluid_x", "fluid_v")
         walls = self._tally_walls(wall_depth, wall_dv)
         g = m.n_grains
