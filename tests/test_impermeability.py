@@ -277,3 +277,23 @@ def test_conforming_shell_puts_the_first_layer_dp_half_under_the_surface():
     np.testing.assert_allclose(0.043 - r[~first], 1.5 * dp, atol=0.03 * dp)
     # the ghost is the mirror image across the surface: at φ = −dp/2
     np.testing.assert_allclose(np.linalg.norm(conf.ghost[first], axis=1) - 0.043, 0.5 * dp, atol=0.03 * dp)
+
+
+def test_conforming_shell_stays_inside_a_grain_a_few_dp_wide():
+    # a cube 4.8 dp wide (the dam-break-grains cubes at dp = 12.5 mm) is a 4 × 4 × 4 block of
+    # lattice points; moved onto the levels along ∇φ, the inner 2 × 2 × 2 (on the diagonals,
+    # where ∇φ is not defined) went 1.1 dp outside the cube. Every point stays inside, the
+    # first layer on φ = dp/2, the count that of the lattice.
+    from sphidem.coupling.grain_particles import sample_shell
+    from sphidem.grains.shapes import box
+
+    dp = 0.0125
+    cube = box((0.06045, 0.06045, 0.06045), 1500.0, node_count=600)
+    plain = sample_shell(cube, dp, 4)
+    conf = sample_shell(cube, dp, 4, conform=True)
+    assert len(conf.x) == len(plain.x) == 64
+    phi, _ = cube.phi_grad(conf.x)
+    assert phi.min() > 0.0, phi.min() / dp
+    first = phi < dp
+    assert first.sum() == 56  # the 4 × 4 × 4 block's outer points
+    np.testing.assert_allclose(phi[first], 0.5 * dp, atol=0.05 * dp)

@@ -64,10 +64,19 @@ def sample_shell(shape: GrainShape, dp: float, n_layers: int, centre=None, rot=N
     pts, phi, grad = pts[keep], phi[keep], grad[keep]
     if conform:
         target = (np.minimum(np.floor(phi / dp), n_layers - 1) + 0.5) * dp
+        moved, phi_m, grad_m = pts, phi, grad
         for _ in range(3):  # Newton on φ along ∇φ (|∇φ| ≈ 1): a few passes for curved levels
-            g2 = np.maximum(np.einsum("ij,ij->i", grad, grad), 1e-30)
-            pts = pts + ((target - phi) / g2)[:, None] * grad
-            phi, grad = shape.phi_grad(pts)
+            g2 = np.maximum(np.einsum("ij,ij->i", grad_m, grad_m), 1e-30)
+            moved = moved + ((target - phi_m) / g2)[:, None] * grad_m
+            phi_m, grad_m = shape.phi_grad(moved)
+        # A point reaches its level within dp/2 along the normal (√3 dp/2 along a box's corner
+        # diagonal, where the smoothed ∇φ points). Where ∇φ is not defined (the medial axis: the
+        # middle of a grain a few dp thick) Newton can leave the layer, even the grain (seen:
+        # 1.1 dp outside a cube 4.8 dp wide): such a point stays on the lattice.
+        ok = (np.abs(phi_m - target) < 0.05 * dp) & (np.linalg.norm(moved - pts, axis=1) < dp)
+        pts = np.where(ok[:, None], moved, pts)
+        phi = np.where(ok, phi_m, phi)
+        grad = np.where(ok[:, None], grad_m, grad)
     normal = -grad / np.maximum(np.linalg.norm(grad, axis=1), 1e-30)[:, None]
     ghost = pts + 2.0 * phi[:, None] * normal
     return ShellParticles(np.ascontiguousarray(pts, REAL), np.ascontiguousarray(normal, REAL),
