@@ -510,3 +510,39 @@ def test_running_a_case_imports_no_gpu_code_and_no_file_readers():
     r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300)
     assert r.returncode == 0, r.stderr
     assert r.stdout.strip() == "[]"
+
+
+def test_water_in_the_lens_under_a_cube_leaves_it_on_the_device_as_on_the_cpu(tmp_path):
+    # the impermeability correction's march along a slab lens (a 60 mm cube pressed 20 µm into
+    # the floor, a dozen particles in the lens under it; tests/test_impermeability.py has the
+    # physics): positions, velocities and the counters as on the CPU
+    from test_coupling import TANK, box
+
+    from sphidem.run import simulation
+
+    a, delta, dp = 0.06, 2e-5, 0.0125
+    case_file = tmp_path / "lens.toml"
+    case_file.write_text(TANK.format(name="lens", t_end=0.1, L=0.1, H=0.08, depth=0.025, dp=dp, boundary="mdbc",
+                                     wall_loads="false") + box((a, a, a), 1500.0, (0.05, 0.05, a / 2 - delta)))
+    rng = np.random.default_rng(3)
+    p = np.column_stack([0.05 + rng.uniform(-0.028, 0.028, 12), 0.05 + rng.uniform(-0.028, 0.028, 12),
+                         rng.uniform(-delta, -1e-6, 12)])
+    out = {}
+    for backend in ("cpu", "cuda"):
+        c, source, scene, run_dir = simulation.prepare(str(case_file), [f'run.backend="{backend}"'],
+                                                       out=str(tmp_path / backend))
+        run = simulation.Run(c, source, scene, run_dir)
+        f, st = run.fluid, run.state
+        st.v[0] = 0.0
+        st.omega[0] = 0.0
+        x, v = f.state.fluid_x.copy(), f.state.fluid_v.copy()
+        x[:12], v[:12] = p, [0.0, 0.0, -0.1]
+        f.state.fluid_x, f.state.fluid_v = x, v
+        run.coupled.impermeable_solids()
+        out[backend] = (f.state.fluid_x.copy(), f.state.fluid_v.copy(), dict(f.state.penetration))
+    (xa, va, ca), (xb, vb, cb) = out["cpu"], out["cuda"]
+    assert ca["lens_moves"] >= 6 and (xa[:12, 2] >= 0).all()
+    np.testing.assert_allclose(xb, xa, rtol=0, atol=1e-15)
+    np.testing.assert_allclose(vb, va, rtol=0, atol=1e-14)
+    for k, v in ca.items():
+        assert cb[k] == pytest.approx(v, rel=1e-12, abs=1e-18), k

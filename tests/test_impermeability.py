@@ -161,12 +161,15 @@ def test_a_particle_pushed_from_a_grain_into_the_floor_ends_outside_both(tmp_pat
 
 
 
-def test_a_particle_between_a_cube_face_and_the_floor_moves_at_most_dp_a_pass(tmp_path, monkeypatch):
-    # A 40 mm cube tilted 0.2° and sunk 0.5 mm into the floor: under its bottom face the lens is a
-    # slab 0.5 mm thick and 40 mm wide, the normals 0.2° from opposite. The sideways step that
-    # clears both tangent planes, 2 max(d1, d2)/|n1 + n2|, is then 2 · 0.3 mm / 0.0035 ≈ 0.17 m
-    # (0.5 m was seen in the cube pack at 12.5 mm); each of the 6 passes may move the particle
-    # at most dp. Without that bound (max_step = ∞) the same particle jumps to the tank's wall.
+def test_a_particle_between_a_cube_face_and_the_floor_leaves_along_the_slab_to_its_nearest_rim(tmp_path, monkeypatch):
+    # A 40 mm cube tilted 0.2° about x and sunk 0.5 mm into the floor: under its bottom face the
+    # lens is a slab 0.5 mm thick and 40 mm wide, the normals 0.2° from opposite. The sideways step
+    # that clears both tangent planes, 2 max(d1, d2)/|n1 + n2|, is 2 · 0.3 mm / 0.0035 ≈ 0.17 m
+    # (0.5 m was seen in the cube pack at 12.5 mm; without a bound on it, max_step = ∞, the
+    # particle jumps to the tank's wall), and along either normal it only enters the other solid
+    # (the test below). The way
+    # out is along the slab: the particle, 19 mm from the face's +x edge (20.5 and 21 mm from
+    # the others), leaves there, in steps of dp/4, and is then lifted out of the floor.
     from sphidem.backends.cpu import fluid as cpu_fluid
 
     half = np.radians(0.1)
@@ -182,26 +185,67 @@ def test_a_particle_between_a_cube_face_and_the_floor_moves_at_most_dp_a_pass(tm
         f.state.fluid_x[0] = x0
         f.state.fluid_v[0] = [0.0, 0.0, -0.3]
         assert inside_grains(f.state.fluid_x[:1], run.model, st)[0].all()
-        if max_step is not None:  # (..., margin, max_step, depth, who, dv, wall_depth, wall_dv)
+        if max_step is not None:  # (..., margin, max_step, depth, who, dv, wall_depth, wall_dv, slide)
             real = cpu_fluid.threads_for
 
             def unbounded(parallel, kernel, *args):
                 if kernel is not imp.solid_surfaces:
                     return real(parallel, kernel, *args)
                 args = list(args)
-                assert args[-6] == f.params.dp and args[-7] == imp.MARGIN * f.params.dp
-                args[-6] = max_step
+                assert args[-7] == f.params.dp and args[-8] == imp.MARGIN * f.params.dp
+                args[-7] = max_step
                 return real(parallel, kernel, *args)
 
             monkeypatch.setattr(cpu_fluid, "threads_for", unbounded)
         run.coupled.impermeable_solids()
         monkeypatch.undo()
-        return np.linalg.norm(f.state.fluid_x[0] - x0), f.state.fluid_x[0].copy(), f.params.dp
+        return np.linalg.norm(f.state.fluid_x[0] - x0), f.state.fluid_x[0].copy(), f.params.dp, run
 
-    moved, x, dp = correct()
-    assert moved <= 3 * dp * (1 + 1e-9), moved  # seen: two passes of dp
-    assert np.all(x >= -1e-12) and np.all(x <= [0.12, 0.12, 0.14])
+    moved, x, dp, run = correct()
+    assert not inside_grains(x[None], run.model, run.state)[0].any() and x[2] >= 0.0
+    assert x[0] > 0.08 and 0.019 <= moved <= 0.019 + dp / 4 + 1e-3, (x, moved)  # seen: 20.0 mm
+    c = run.fluid.state.penetration
+    assert c["lens_moves"] == 1 and c["lens_distance"] == pytest.approx(moved, abs=1e-3)
+    assert c["lens_longest"] == c["lens_distance"]
     assert correct(max_step=1e9)[0] > 5 * dp  # seen: 59.5 mm, onto the tank's end wall
+
+
+@pytest.mark.parametrize("tilt", [0.0, 0.02])
+def test_water_in_the_lens_under_a_cube_on_the_floor_leaves_it(tmp_path, tilt):
+    # A 60 mm cube (the pack's) resting on the floor, flat or tilted 0.02° about x, pressed 20 µm
+    # into it by its contact (the misses of the cube pack at dp = 12.5 mm were µm deep there):
+    # fluid particles spread through the lens under its bottom face, inside both. Put out along
+    # either normal they only enter the other solid (the kernel before the slab march left 922 of
+    # 1 027 inside the flat cube, 103 inside and 130 under the floor of 905 under the tilted one).
+    # Each must leave, sideways: far from the face's edges along the slab to the nearest edge
+    # (a march step, dp/4, beyond it at most); within a few mm of an edge, where the level set's
+    # rounded edge makes the lens a wedge, by the step along n1 + n2 that clears both tangent
+    # planes (dp at most).
+    a, delta, dp = 0.06, 2e-5, 0.0125
+    t = np.radians(tilt)
+    zc = a / 2 * (np.cos(t) + np.sin(t)) - delta
+    grain = box((a, a, a), 1500.0, (0.08, 0.06, zc)) + f"orientation = [{np.cos(t / 2)}, {np.sin(t / 2)}, 0.0, 0.0]\n"
+    case, source, scene, run_dir = prepared(tmp_path, grain, boundary="mdbc", dp=dp, L=0.16, H=0.14)
+    run = simulation.Run(case, source, scene, run_dir)
+    f, st = run.fluid, run.state
+    st.v[0] = 0.0
+    st.omega[0] = 0.0
+    rng = np.random.default_rng(7)
+    p = np.column_stack([0.08 + rng.uniform(-a / 2, a / 2, 2000), 0.06 + rng.uniform(-a / 2, a / 2, 2000),
+                         rng.uniform(-delta, 0.0, 2000)])
+    p = p[inside_grains(p, run.model, st)[0]][:300]
+    assert len(p) >= 200
+    f.state.fluid_x[:len(p)] = p
+    f.state.fluid_v[:len(p)] = [0.0, 0.0, -0.1]
+    run.coupled.impermeable_solids()
+    x = f.state.fluid_x[:len(p)]
+    assert not inside_grains(x, run.model, st)[0].any()
+    assert (x[:, 2] >= 0.0).all()
+    moved = np.linalg.norm(x - p, axis=1)
+    edge = np.minimum(a / 2 - np.abs(p[:, 0] - 0.08), a / 2 - np.abs(p[:, 1] - 0.06))
+    assert np.all(moved <= np.maximum(edge + dp / 4, dp) + 1e-4), (moved - edge).max()
+    marched = f.state.penetration["lens_moves"]
+    assert 0.8 * len(p) <= marched <= len(p), marched  # seen: 275 and 270 of 300
 
 
 DAM_BREAK_ON_A_GRAIN = """

@@ -39,11 +39,13 @@ MARGIN = 1e-4
 surface's curvature leave it strictly outside (φ < 0)."""
 
 COUNTERS = ("wall_corrections", "wall_volume", "wall_impulse", "grain_corrections", "grain_volume",
-            "grain_impulse", "grain_impulse_x", "grain_impulse_y", "grain_impulse_z", "max_depth")
+            "grain_impulse", "grain_impulse_x", "grain_impulse_y", "grain_impulse_z", "max_depth",
+            "lens_moves", "lens_distance", "lens_longest")
 """``FluidState.penetration`` keys: corrections (particle-steps); the volume of water moved back
 across the surface, Σ (m/ρ)^⅔·depth (a particle's cross-section times how far it had crossed,
-m³); the impulse Σ m|Δv| (N·s); the deepest correction (m); per tank walls and grains; and the
-net impulse the grains received, −Σ m Δv (N·s, x y z)."""
+m³); the impulse Σ m|Δv| (N·s); the deepest correction (m); per tank walls and grains; the
+net impulse the grains received, −Σ m Δv (N·s, x y z); and the particles moved along a slab
+lens to its rim (:func:`lens_exit`): particle-steps, the distance Σ s and the longest s (m)."""
 
 
 @plain
@@ -180,6 +182,91 @@ def _deepest_plane(px, py, pz, size, open_top):
 
 
 @plain
+def _solids_at(px, py, pz, gx, rot, shape_of, radius, phi_flat, phi_start, phi_dims, phi_origin, phi_inv_h,
+               bins_lo, inv_cell, bins_dims, bins_start, bins_order, walls, size, open_top):
+    """How many solids the point lies in (0, 1, or 2 for two or more), and its depth in the
+    deepest (m) with that solid's normal n into the fluid: (count, depth, nx, ny, nz)."""
+    k1, d1, n1x, n1y, n1z, k2, _, _, _, _ = _deepest_grains(px, py, pz, gx, rot, shape_of, radius, phi_flat,
+                                                            phi_start, phi_dims, phi_origin, phi_inv_h, bins_lo,
+                                                            inv_cell, bins_dims, bins_start, bins_order)
+    dw = wx = wy = wz = 0.0
+    if walls:
+        dw, wx, wy, wz = _deepest_plane(px, py, pz, size, open_top)
+    count = (1 if k1 >= 0 else 0) + (1 if k2 >= 0 else 0) + (1 if dw > 0.0 else 0)
+    if dw > d1:
+        return min(count, 2), dw, wx, wy, wz
+    return min(count, 2), d1, n1x, n1y, n1z
+
+
+@plain
+def lens_exit(px, py, pz, nx, ny, nz, sx, sy, sz, reach, h, margin, gx, rot, shape_of, radius, phi_flat,
+              phi_start, phi_dims, phi_origin, phi_inv_h, bins_lo, inv_cell, bins_dims, bins_start, bins_order,
+              walls, size, open_top):
+    """The nearest way out of a slab lens, the overlap of two flat faces pressed together (a cube
+    on the floor or on a cube), normals n and about −n, where a step along either normal only
+    enters the other solid. The lens ends sideways, at the rim of the faces' contact: along 8
+    directions t ⟂ n (every 45°; and s's part ⟂ n, where the faces open apart, if it has one) the
+    points q = p + k h t, k = 1, 2, ... up to ``reach`` (m), are tested until q lies in no solid,
+    or in one whose surface is at most h away along its normal, with nothing beyond. Returns (the
+    shortest such distance, t), or (0, 0, 0, 0) if there is none within reach."""
+    # a basis (e1, e2) of the plane ⟂ n, from the axis least aligned with n
+    if abs(nx) < 0.9:
+        ax, ay, az = 1.0, 0.0, 0.0
+    else:
+        ax, ay, az = 0.0, 1.0, 0.0
+    an = ax * nx + ay * ny + az * nz
+    e1x = ax - an * nx
+    e1y = ay - an * ny
+    e1z = az - an * nz
+    e1n = math.sqrt(e1x * e1x + e1y * e1y + e1z * e1z)
+    e1x /= e1n
+    e1y /= e1n
+    e1z /= e1n
+    e2x = ny * e1z - nz * e1y
+    e2y = nz * e1x - nx * e1z
+    e2z = nx * e1y - ny * e1x
+    sn = sx * nx + sy * ny + sz * nz
+    tsx = sx - sn * nx
+    tsy = sy - sn * ny
+    tsz = sz - sn * nz
+    tsn = math.sqrt(tsx * tsx + tsy * tsy + tsz * tsz)
+    best = 0.0
+    bx = by = bz = 0.0
+    for j in range(9):
+        if j < 8:
+            c = math.cos(0.25 * math.pi * j)
+            s = math.sin(0.25 * math.pi * j)
+            tx = c * e1x + s * e2x
+            ty = c * e1y + s * e2y
+            tz = c * e1z + s * e2z
+        else:
+            if tsn < 1e-9:
+                break
+            tx = tsx / tsn
+            ty = tsy / tsn
+            tz = tsz / tsn
+        k = 1
+        while k * h <= reach and (best == 0.0 or k * h < best):
+            qx = px + k * h * tx
+            qy = py + k * h * ty
+            qz = pz + k * h * tz
+            count, d, mx, my, mz = _solids_at(qx, qy, qz, gx, rot, shape_of, radius, phi_flat, phi_start,
+                                              phi_dims, phi_origin, phi_inv_h, bins_lo, inv_cell, bins_dims,
+                                              bins_start, bins_order, walls, size, open_top)
+            if count == 1 and d <= h:  # out along that solid's normal: into nothing?
+                d += margin
+                count = _solids_at(qx + d * mx, qy + d * my, qz + d * mz, gx, rot, shape_of, radius, phi_flat,
+                                   phi_start, phi_dims, phi_origin, phi_inv_h, bins_lo, inv_cell, bins_dims,
+                                   bins_start, bins_order, walls, size, open_top)[0]
+            if count == 0:
+                best = k * h
+                bx, by, bz = tx, ty, tz
+                break
+            k += 1
+    return best, bx, by, bz
+
+
+@plain
 def _surface_velocity(k, px, py, pz, gx, gv, gw):
     rx = px - gx[k, 0]
     ry = py - gx[k, 1]
@@ -201,7 +288,7 @@ def _approach(k, nx, ny, nz, wx, wy, wz, p, v, gx, gv, gw):
 @plain
 def solid_surface_body(i, x, v, gx, gv, gw, rot, shape_of, radius, phi_flat, phi_start, phi_dims,
                        phi_origin, phi_inv_h, bins_lo, bins_cell, bins_dims, bins_start, bins_order,
-                       walls, size, open_top, margin, max_step, depth, who, dv, wall_depth, wall_dv):
+                       walls, size, open_top, margin, max_step, depth, who, dv, wall_depth, wall_dv, slide):
     """Particle i of :func:`solid_surfaces`."""
     inv_cell = 1.0 / bins_cell
     for q in range(3):
@@ -213,6 +300,7 @@ def solid_surface_body(i, x, v, gx, gv, gw, rot, shape_of, radius, phi_flat, phi
     wall_dv[i, 0] = 0.0
     wall_dv[i, 1] = 0.0
     wall_dv[i, 2] = 0.0
+    slide[i] = 0.0
     last = -1  # the solid the previous pass put the particle out of: a grain, WALL, or -1
     lx = ly = lz = 0.0  # its outward normal there
     for _ in range(6):
@@ -258,20 +346,38 @@ def solid_surface_body(i, x, v, gx, gv, gw, rot, shape_of, radius, phi_flat, phi
             uy = n1y + n2y
             uz = n1z + n2z
             un = math.sqrt(ux * ux + uy * uy + uz * uz)
-            if un < 1e-6:  # exactly opposite normals: leave along the deeper one
-                ux, uy, uz = n1x, n1y, n1z
-                step = d1 + margin
-            else:
+            # along u = (n1 + n2)/|n1 + n2| each depth falls by s u·n_i = s|n1 + n2|/2: the
+            # step that clears both tangent planes at once (near a contact's lens the normals
+            # are nearly opposite and the way out is sideways)
+            need = 2.0 * max(d1, d2) / un + margin if un >= 1e-6 else math.inf
+            if need <= max_step:
                 ux /= un
                 uy /= un
                 uz /= un
-                # along u = (n1 + n2)/|n1 + n2| each depth falls by s u·n_i = s|n1 + n2|/2:
-                # the step that clears both tangent planes at once (near a contact's lens
-                # the normals are nearly opposite and the way out is sideways and long). Between
-                # two flat faces pressed together (a cube on a cube or on the floor) the lens
-                # is a slab, u·n_i → 0 and this step without bound (0.5 m was seen): at most
-                # max_step a pass, so that a particle stays among its neighbours
-                step = min(2.0 * max(d1, d2) / un + margin, max_step)
+                step = need
+            else:
+                # Between two flat faces pressed together (a cube on a cube or on the floor) the
+                # lens is a slab, u·n_i → 0 and that step without bound (0.5 m was seen), while
+                # along either normal the particle only enters the other solid: out to the
+                # slab's rim, found by marching along it (the lens lies within the smaller grain)
+                kr = k1 if k2 < 0 else (k2 if k1 < 0 else (k1 if radius[k1] < radius[k2] else k2))
+                s, tx, ty, tz = lens_exit(x[i, 0], x[i, 1], x[i, 2], n1x, n1y, n1z, ux, uy, uz,
+                                          2.0 * radius[kr], 0.25 * max_step, margin, gx, rot,
+                                          shape_of, radius, phi_flat, phi_start, phi_dims, phi_origin,
+                                          phi_inv_h, bins_lo, inv_cell, bins_dims, bins_start, bins_order,
+                                          walls, size, open_top)
+                if s > 0.0:
+                    ux, uy, uz = tx, ty, tz
+                    step = s
+                    slide[i] += s
+                elif un < 1e-6:  # no way out within reach: along the deeper normal
+                    ux, uy, uz = n1x, n1y, n1z
+                    step = d1 + margin
+                else:
+                    ux /= un
+                    uy /= un
+                    uz /= un
+                    step = max_step
         x[i, 0] += step * ux
         x[i, 1] += step * uy
         x[i, 2] += step * uz
@@ -313,20 +419,23 @@ _solid_surface_body = cpu(solid_surface_body)
 @numba.njit(**JIT_PARALLEL)
 def solid_surfaces(x, v, gx, gv, gw, rot, shape_of, radius, phi_flat, phi_start, phi_dims,
                    phi_origin, phi_inv_h, bins_lo, bins_cell, bins_dims, bins_start, bins_order,
-                   walls, size, open_top, margin, max_step, depth, who, dv, wall_depth, wall_dv):
+                   walls, size, open_top, margin, max_step, depth, who, dv, wall_depth, wall_dv, slide):
     """Impermeable grains and tank planes together. A fluid particle with φ > 0 in a grain's level
     set goes onto that surface along n = −∇φ/|∇φ| (world frame) and loses its inward velocity
     relative to the surface, v_s = v_G + ω × (x − x_G); behind a plane, likewise with the wall at
     rest (:func:`tank_planes`; only if ``walls``, the tank [0, ``size``]). Where it is inside two solids at once (in the lens where two grains,
     or a grain and a wall, overlap by their contact), it moves along the sum of their normals,
     out of the lens sideways, as far as clears both tangent planes: 2 max(d1, d2)/|n1 + n2|, at
-    most ``max_step`` (m) a pass. Up to 6 passes. Corrects x, v in place; ``depth`` (N, 3) m, ``who``
+    most ``max_step`` (m) a pass; where that is not enough (a slab between two flat faces), along
+    the slab to its rim (:func:`lens_exit`; ``slide`` (N,) m receives the distance). Up to 6
+    passes. Corrects x, v in place; ``depth`` (N, 3) m, ``who``
     (N, 3) grain (−1: none) and ``dv`` (N, 3, 3) m/s receive the corrections per grain (up to three
     grains), ``wall_depth`` (N,) and ``wall_dv`` (N, 3) those against the walls."""
     for i in prange(x.shape[0]):
         _solid_surface_body(i, x, v, gx, gv, gw, rot, shape_of, radius, phi_flat, phi_start, phi_dims,
                             phi_origin, phi_inv_h, bins_lo, bins_cell, bins_dims, bins_start, bins_order,
-                            walls, size, open_top, margin, max_step, depth, who, dv, wall_depth, wall_dv)
+                            walls, size, open_top, margin, max_step, depth, who, dv, wall_depth, wall_dv,
+                            slide)
 
 
 def new_counters():
@@ -351,3 +460,12 @@ def tally(counters, prefix, depth, dv, mass, rho):
             counters[f"grain_impulse_{k}"] += float(net[a])
     counters["max_depth"] = max(counters["max_depth"], float(depth.max()))
     return True
+
+
+def tally_slides(counters, slide):
+    """Add the moves along slab lenses of one pass (``slide`` (N,) m) to ``counters``."""
+    moved = slide > 0.0
+    if moved.any():
+        counters["lens_moves"] += float(moved.sum())
+        counters["lens_distance"] += float(slide.sum())
+        counters["lens_longest"] = max(counters["lens_longest"], float(slide.max()))

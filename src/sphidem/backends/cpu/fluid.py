@@ -209,15 +209,16 @@ class CpuFluid(FluidBackend):
         buf = self._solid_buf
         if buf is None or buf[0].shape[0] != n:
             buf = self._solid_buf = (np.empty((n, 3), REAL), np.empty((n, 3), INDEX), np.empty((n, 3, 3), REAL),
-                                   np.empty(n, REAL), np.empty((n, 3), REAL))
-        depth, who, dv, wall_depth, wall_dv = buf
+                                   np.empty(n, REAL), np.empty((n, 3), REAL), np.empty(n, REAL))
+        depth, who, dv, wall_depth, wall_dv, slide = buf
         m = dem_model
         dp = md.params.dp
         self._run(imp.solid_surfaces, s.fluid_x, s.fluid_v, gx, gv, gw, rot, m.grain_shape, m.grain_radius,
                   m.phi_flat, m.phi_start, m.phi_dims, m.phi_origin, m.phi_inv_h, bins.lo, bins.cell, bins.dims,
                   bins.start, bins.order, md.tank_size is not None, md.tank_box, bool(md.open_top), imp.MARGIN * dp,
-                  dp, depth, who, dv, wall_depth, wall_dv)
+                  dp, depth, who, dv, wall_depth, wall_dv, slide)
         walls = imp.tally(s.penetration, "wall", wall_depth, wall_dv, md.fluid_mass, s.fluid_rho)
+        imp.tally_slides(s.penetration, slide)
         hit = who >= 0
         if not hit.any():
             return walls, None

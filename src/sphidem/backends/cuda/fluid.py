@@ -228,6 +228,19 @@ class CudaFluid(FluidBackend):
         c["max_depth"] = max(c["max_depth"], float(_max(depth, init=0.0)))
         return True
 
+    def _tally_slides(self, slide):
+        """Add the moves along slab lenses (device ``slide`` (N,) m) to ``penetration``."""
+        distance = _sum(slide, init=0.0)
+        if distance == 0.0:
+            return
+        n = slide.shape[0]
+        moved = self._buf("imp_moved", n)
+        K.positive[blocks(n), THREADS](slide, moved)
+        c = self.state.penetration
+        c["lens_moves"] += float(_sum(moved, init=0.0))
+        c["lens_distance"] += float(distance)
+        c["lens_longest"] = max(c["lens_longest"], float(_max(slide, init=0.0)))
+
     def all_finite(self) -> bool:
         """The NaN guard on the device; the host copies are refreshed when it fails (to name the
         particles)."""
@@ -293,8 +306,8 @@ class CudaFluid(FluidBackend):
         d, md, m = self._d, self.model, dem_model
         n = self.n_fluid
         bufs = (self._buf("s_depth", (n, 3)), self._buf("s_who", (n, 3), INDEX), self._buf("s_dv", (n, 3, 3)),
-                self._buf("s_wall_depth", n), self._buf("s_wall_dv", (n, 3)))
-        depth, who, dv, wall_depth, wall_dv = bufs
+                self._buf("s_wall_depth", n), self._buf("s_wall_dv", (n, 3)), self._buf("s_slide", n))
+        depth, who, dv, wall_depth, wall_dv, slide = bufs
         sh = self._upload("shapes", lambda: (m.grain_shape.astype(INDEX), m.grain_radius.astype(REAL), m.phi_flat,
                                              m.phi_start, m.phi_dims, m.phi_origin, m.phi_inv_h), m)
         d_gx, d_rot, d_gv, d_gw = self._poses(gx, rot, gv, gw)
@@ -303,9 +316,10 @@ class CudaFluid(FluidBackend):
         K.solid_surfaces[blocks(n), THREADS](d["fluid_x"], d["fluid_v"], d_gx, d_gv, d_gw, d_rot, *sh, up[0],
                                              float(bins.cell), up[1], up[2], up[3], md.tank_size is not None,
                                              self._d_size, bool(md.open_top), imp.MARGIN * dp, dp, depth, who, dv,
-                                             wall_depth, wall_dv)
+                                             wall_depth, wall_dv, slide)
         self.state.mark_stale("fluid_x", "fluid_v")
         walls = self._tally_walls(wall_depth, wall_dv)
+        self._tally_slides(slide)
         g = m.n_grains
         buf = cuda.to_device(np.zeros((CHUNKS, g, 6), REAL))
         stats = cuda.to_device(np.zeros((CHUNKS, 7), REAL))

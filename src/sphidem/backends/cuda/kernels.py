@@ -186,6 +186,14 @@ def corrections(depth, dv, mass, rho, hit, volume, impulse):
 
 
 @cuda.jit
+def positive(a, flag):
+    """``flag`` 1.0 where ``a`` > 0, else 0.0."""
+    i = cuda.grid(1)
+    if i < a.shape[0]:
+        flag[i] = 1.0 if a[i] > 0.0 else 0.0
+
+
+@cuda.jit
 def outliers(x, rho, lo, hi, size, open_top, tol, rho_lo, rho_hi, out, dense, flag):
     """The run's exclusion test per particle (:func:`sphidem.run.guards.outlier_body`); ``flag``
     1.0 where either mask is set."""
@@ -213,12 +221,12 @@ def force_torque(targets, bx, bacc, bmass, body, centres, buf):
 @cuda.jit
 def solid_surfaces(x, v, gx, gv, gw, rot, shape_of, radius, phi_flat, phi_start, phi_dims, phi_origin,
                    phi_inv_h, bins_lo, bins_cell, bins_dims, bins_start, bins_order, walls, size, open_top,
-                   margin, max_step, depth, who, dv, wall_depth, wall_dv):
+                   margin, max_step, depth, who, dv, wall_depth, wall_dv, slide):
     i = cuda.grid(1)
     if i < x.shape[0]:
         _solid_surface_body(i, x, v, gx, gv, gw, rot, shape_of, radius, phi_flat, phi_start, phi_dims,
                             phi_origin, phi_inv_h, bins_lo, bins_cell, bins_dims, bins_start, bins_order, walls,
-                            size, open_top, margin, max_step, depth, who, dv, wall_depth, wall_dv)
+                            size, open_top, margin, max_step, depth, who, dv, wall_depth, wall_dv, slide)
 
 
 @cuda.jit
