@@ -248,6 +248,40 @@ def test_water_in_the_lens_under_a_cube_on_the_floor_leaves_it(tmp_path, tilt):
     assert 0.8 * len(p) <= marched <= len(p), marched  # seen: 275 and 270 of 300
 
 
+def test_water_where_two_cubes_meet_on_the_floor_leaves_every_lens(tmp_path):
+    # Two 60 mm cubes side by side on the floor, each pressed 20 µm into it and into the other:
+    # three lenses meet at their bottom edges. Fluid particles within 50 µm of two of the solids,
+    # inside one. Between the cube's rounded bottom edge and the floor the normals are nearly
+    # opposite, and the step along n1 + n2 (the difference of two normals, mm long) landed as
+    # often in the neighbour's lens; with six passes, particles ended inside (the kernel before
+    # this test: 79 of 600 inside a cube or behind the floor, 450 before the slab march; in the
+    # cube pack at 12.5 mm, lens_probe.py at t = 0.78 s, 59 inside and 28 behind of 18 432).
+    # The step is taken only where it lands in no solid, else the march along the lens.
+    a, delta, dp = 0.06, 2e-5, 0.0125
+    grains = box((a, a, a), 1500.0, (0.05, 0.08, a / 2 - delta)) + box((a, a, a), 1500.0, (0.11 - delta, 0.08, a / 2 - delta))
+    case, source, scene, run_dir = prepared(tmp_path, grains, boundary="mdbc", dp=dp, L=0.16, H=0.14)
+    run = simulation.Run(case, source, scene, run_dir)
+    f, st, model = run.fluid, run.state, run.model
+    st.v[:] = 0.0
+    st.omega[:] = 0.0
+    rng = np.random.default_rng(5)
+    p = np.column_stack([rng.uniform(0.07, 0.09, 40000), rng.uniform(0.045, 0.115, 40000),
+                         rng.uniform(-5e-5, 5e-5, 40000)])
+    phi = np.column_stack([model.shapes[model.grain_shape[g]].phi_grad(p - st.x[g])[0] for g in range(2)])
+    near = (phi > -5e-5).sum(axis=1) + (p[:, 2] < 5e-5)
+    inside = (phi > 0).any(axis=1) | (p[:, 2] < 0)
+    p = p[inside & (near >= 2)][:600]
+    assert len(p) == 600
+    x, v = f.state.fluid_x.copy(), f.state.fluid_v.copy()
+    x[:600], v[:600] = p, rng.normal(scale=0.3, size=(600, 3))
+    f.state.fluid_x, f.state.fluid_v = x, v
+    run.coupled.impermeable_solids()
+    x = f.state.fluid_x[:600]
+    assert not inside_grains(x, model, st)[0].any()
+    assert (x[:, 2] >= 0.0).all()
+    assert np.linalg.norm(x - p, axis=1).max() <= a / 2 + dp / 4  # along a face to its edge at most
+
+
 DAM_BREAK_ON_A_GRAIN = """
 [case]
 name = "{name}"

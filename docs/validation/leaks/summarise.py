@@ -54,7 +54,9 @@ def summary(run_dir):
         net = [c.get(f"grain_impulse_{a}", 0.0) for a in "xyz"]
         corr = (f"{c['wall_corrections']:.0f} / {c['grain_corrections']:.0f} "
                 f"({1e6 * (c['wall_volume'] + c['grain_volume']):.3g} cm³ put back, deepest {1e3 * c['max_depth']:.2g} mm; "
-                f"impulse on grains {c['grain_impulse']:.3g} N·s, net ({', '.join(f'{x:.2g}' for x in net)}))")
+                f"impulse on grains {c['grain_impulse']:.3g} N·s, net ({', '.join(f'{x:.2g}' for x in net)})"
+                + (f"; {c['lens_moves']:.0f} along a slab lens, {1e3 * c['lens_distance']:.3g} mm in all, "
+                   f"longest {1e3 * c['lens_longest']:.2g} mm" if c.get("lens_moves") else "") + ")")
     else:
         corr = "– (before)"
     return (f"| {s['name']} | {s['dp'] * 1e3:g} | {s['boundary']} | {float(last['t']):.3g} | {n0} | "

@@ -38,6 +38,10 @@ MARGIN = 1e-4
 """A corrected particle ends this fraction of dp outside the surface, so that round-off and the
 surface's curvature leave it strictly outside (φ < 0)."""
 
+PASSES = 8
+"""Passes of :func:`solid_surfaces` at most: out of a lens, along it to its rim, out of the one
+solid left there, and room for a third solid on the way."""
+
 COUNTERS = ("wall_corrections", "wall_volume", "wall_impulse", "grain_corrections", "grain_volume",
             "grain_impulse", "grain_impulse_x", "grain_impulse_y", "grain_impulse_z", "max_depth",
             "lens_moves", "lens_distance", "lens_longest")
@@ -303,7 +307,7 @@ def solid_surface_body(i, x, v, gx, gv, gw, rot, shape_of, radius, phi_flat, phi
     slide[i] = 0.0
     last = -1  # the solid the previous pass put the particle out of: a grain, WALL, or -1
     lx = ly = lz = 0.0  # its outward normal there
-    for _ in range(6):
+    for _ in range(PASSES):
         k1, d1, n1x, n1y, n1z, k2, d2, n2x, n2y, n2z = _deepest_grains(
             x[i, 0], x[i, 1], x[i, 2], gx, rot, shape_of, radius, phi_flat, phi_start, phi_dims,
             phi_origin, phi_inv_h, bins_lo, inv_cell, bins_dims, bins_start, bins_order)
@@ -350,10 +354,20 @@ def solid_surface_body(i, x, v, gx, gv, gw, rot, shape_of, radius, phi_flat, phi
             # step that clears both tangent planes at once (near a contact's lens the normals
             # are nearly opposite and the way out is sideways)
             need = 2.0 * max(d1, d2) / un + margin if un >= 1e-6 else math.inf
-            if need <= max_step:
+            if un >= 1e-6:
                 ux /= un
                 uy /= un
                 uz /= un
+            # taken where it is at most dp and lands in no solid: with the normals nearly
+            # opposite (two flat faces pressed together, or a cube's bottom edge on the floor
+            # beside its neighbour) u is the small difference of two normals, as much the level
+            # set's wobble as the gap's opening, and a step of several mm along it lands as
+            # often in the next lens
+            wedge = need <= max_step and _solids_at(
+                x[i, 0] + need * ux, x[i, 1] + need * uy, x[i, 2] + need * uz, gx, rot, shape_of, radius,
+                phi_flat, phi_start, phi_dims, phi_origin, phi_inv_h, bins_lo, inv_cell, bins_dims, bins_start,
+                bins_order, walls, size, open_top)[0] == 0
+            if wedge:
                 step = need
             else:
                 # Between two flat faces pressed together (a cube on a cube or on the floor) the
@@ -370,13 +384,12 @@ def solid_surface_body(i, x, v, gx, gv, gw, rot, shape_of, radius, phi_flat, phi
                     ux, uy, uz = tx, ty, tz
                     step = s
                     slide[i] += s
-                elif un < 1e-6:  # no way out within reach: along the deeper normal
+                elif need <= max_step:  # no way out within reach: the step that clears both planes
+                    step = need
+                elif un < 1e-6:  # or along the deeper normal
                     ux, uy, uz = n1x, n1y, n1z
                     step = d1 + margin
                 else:
-                    ux /= un
-                    uy /= un
-                    uz /= un
                     step = max_step
         x[i, 0] += step * ux
         x[i, 1] += step * uy
@@ -427,7 +440,7 @@ def solid_surfaces(x, v, gx, gv, gw, rot, shape_of, radius, phi_flat, phi_start,
     or a grain and a wall, overlap by their contact), it moves along the sum of their normals,
     out of the lens sideways, as far as clears both tangent planes: 2 max(d1, d2)/|n1 + n2|, at
     most ``max_step`` (m) a pass; where that is not enough (a slab between two flat faces), along
-    the slab to its rim (:func:`lens_exit`; ``slide`` (N,) m receives the distance). Up to 6
+    the slab to its rim (:func:`lens_exit`; ``slide`` (N,) m receives the distance). Up to 8
     passes. Corrects x, v in place; ``depth`` (N, 3) m, ``who``
     (N, 3) grain (−1: none) and ``dv`` (N, 3, 3) m/s receive the corrections per grain (up to three
     grains), ``wall_depth`` (N,) and ``wall_dv`` (N, 3) those against the walls."""
