@@ -15,7 +15,8 @@ A diagnostic (``output.leaks = true``) written to ``leaks.csv`` at every table t
 
 - ``corrected_*``: the impermeability corrections made so far (:mod:`sphidem.sph.impermeability`):
   particle-steps put back out of the tank walls and the grains, the volume m/ρ of those
-  particles (m³), the impulse Σ m|Δv| (N·s), the deepest (m).
+  particles (m³), the impulse Σ m|Δv| (N·s), the deepest (m); and the particles moved along a
+  slab lens to its rim (``corrected_lens_moves``, the distance in all and the longest, m).
 
 Mass is carried by fixed particles, so ``fluid + excluded_*`` is the initial count.
 """
