@@ -220,11 +220,12 @@ class SphSection(Section):
         "mirror", description="mDBC with grains: where a boundary particle whose ghost node lies inside another "
         "solid (a grain, or the tank walls for a grain's particle) interpolates its density: at the ghost "
         "(English et al.) or at its own position (see sphidem.coupling.covered_ghosts)")
-    grain_lattice: Literal["tank", "body", "surface"] = Field(
+    grain_lattice: Literal["tank", "body", "surface", "fitted"] = Field(
         "body", description="where grains' boundary particles are sampled: on the fluid's lattice at the "
         "initial pose (\"tank\"), on a lattice of the body frame per shape (\"body\", default), or on that "
         "lattice with each layer moved along the normal onto the level (k + ½)dp under the surface "
-        "(\"surface\"); see "
+        "(\"surface\"), or on the body-frame lattice fitted to the shape's extents, a box's first layer a "
+        "spacing s/2 under each face, s within dp/(2n) of dp (\"fitted\"); see "
         "sphidem.coupling.grain_particles")
     min_pressure: Optional[float] = Field(
         None, le=0, description="floor of the Tait pressure, Pa: P = max(P, min_pressure); 0 keeps the water from "

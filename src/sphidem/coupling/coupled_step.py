@@ -35,7 +35,8 @@ class CoupledSystem:
     """A :class:`~sphidem.sph.FluidSystem` and a DEM (solver + state) stepped together."""
 
     def __init__(self, fluid, dem_solver, dem_state, n_layers: int, ghost_in_solid: str = "mirror",
-                 tank_size=None, open_top: bool = True, lattice_pose=None, conform: bool = False):
+                 tank_size=None, open_top: bool = True, lattice_pose=None, conform: bool = False,
+                 fitted: bool = False):
         """``ghost_in_solid``: "mirror" or "particle", where an mDBC particle whose ghost node lies
         inside another solid interpolates (:mod:`sphidem.coupling.covered_ghosts`);
         ``tank_size``/``open_top``: the tank, for the grains' ghosts behind its walls;
@@ -52,7 +53,7 @@ class CoupledSystem:
         model = dem_solver.model
         dp = fluid.params.dp
         if lattice_pose is None:
-            shells = [sample_shell(s, dp, n_layers, conform=conform) for s in model.shapes]
+            shells = [sample_shell(s, dp, n_layers, conform=conform, fitted=fitted) for s in model.shapes]
         else:
             x0, rot0 = lattice_pose[0], rotation_matrices(np.asarray(lattice_pose[1], REAL))
         body_x, body_n, body_g, grain = [], [], [], []

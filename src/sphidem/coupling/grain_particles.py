@@ -37,11 +37,28 @@ class ShellParticles:
     ghost: np.ndarray
 
 
+def fitted_axes(shape: GrainShape, dp: float):
+    """The body-frame lattice fitted to the shape's extent [lo, hi] along each axis (its surface
+    nodes'): n = round((hi − lo)/dp) sites of spacing s = (hi − lo)/n at lo + (i + ½)s, and one more
+    beyond each end. A box's faces then have their first layer s/2 under them, and two boxes face
+    to face a spacing s across their contact, as on the tank's walls; s lies within dp/(2n) of dp
+    (±10 % for a grain 5 dp wide)."""
+    lo, hi = shape.nodes.min(axis=0), shape.nodes.max(axis=0)
+    axes = []
+    for a in range(3):
+        length = float(hi[a] - lo[a])
+        n = max(1, int(round(length / dp)))
+        s = length / n
+        axes.append(lo[a] + (np.arange(-1, n + 1) + 0.5) * s)
+    return axes
+
+
 def sample_shell(shape: GrainShape, dp: float, n_layers: int, centre=None, rot=None,
-                 conform: bool = False) -> ShellParticles:
+                 conform: bool = False, fitted: bool = False) -> ShellParticles:
     """Lattice points with 0 ≤ φ ≤ n_layers·dp, in the body frame: the lattice (i + ½)dp of the
     body frame, or, given the grain's pose (``centre`` (3,), ``rot`` (3, 3) body → world), the
-    tank's lattice (i + ½)dp around it, mapped into the body frame r = Rᵀ(x − x_G).
+    tank's lattice (i + ½)dp around it, mapped into the body frame r = Rᵀ(x − x_G); ``fitted``:
+    the body-frame lattice fitted to the shape's extents (:func:`fitted_axes`).
 
     ``conform``: each point of layer k = ⌊φ/dp⌋ moves along the normal onto the level φ = (k + ½)dp,
     so that the first layer lies dp/2 under the surface everywhere, as on the tank's walls (the
@@ -50,7 +67,9 @@ def sample_shell(shape: GrainShape, dp: float, n_layers: int, centre=None, rot=N
     slab of thickness dp onto its mid-level keeps the number of points per unit area."""
     r = shape.bounding_radius + dp
     n = int(math.ceil(r / dp))
-    if centre is None:
+    if centre is None and fitted:
+        pts = np.stack(np.meshgrid(*fitted_axes(shape, dp), indexing="ij"), axis=-1).reshape(-1, 3)
+    elif centre is None:
         axis = (np.arange(-n, n) + 0.5) * dp
         pts = np.stack(np.meshgrid(axis, axis, axis, indexing="ij"), axis=-1).reshape(-1, 3)
     else:
