@@ -375,3 +375,67 @@ def test_conforming_shell_stays_inside_a_grain_a_few_dp_wide():
     first = phi < dp
     assert first.sum() == 56  # the 4 × 4 × 4 block's outer points
     np.testing.assert_allclose(phi[first], 0.5 * dp, atol=0.05 * dp)
+
+
+
+def test_fitted_lattice_puts_a_boxs_first_layer_half_a_spacing_under_each_face():
+    # sph.grain_lattice = "fitted": the cube pack's cube, 4.84 dp wide at 12.5 mm, gets
+    # round(4.84) = 5 sites a side at spacing s = 12.09 mm, the outer ones s/2 under its faces
+    # (the body lattice: 4 a side, 0.92 dp under them, and 64 particles for a volume of 113 dp³).
+    # Two such cubes face to face have a spacing s across their contact, as the tank's wall layers.
+    from sphidem.coupling.grain_particles import sample_shell
+    from sphidem.grains.shapes import box
+
+    dp, a = 0.0125, 0.0605
+    cube = box((a, a, a), 1250.0, node_count=600)
+    fit = sample_shell(cube, dp, 4, fitted=True)
+    assert len(fit.x) == 125
+    s = a / 5
+    for axis in range(3):
+        np.testing.assert_allclose(np.unique(np.round(fit.x[:, axis] / s, 6)), [-2, -1, 0, 1, 2], atol=1e-3)
+    depth = a / 2 - np.abs(fit.x).max(axis=1)
+    np.testing.assert_allclose(depth[depth < s], 0.5 * s, atol=1e-3 * dp)
+    assert len(sample_shell(cube, dp, 4).x) == 64
+
+STILL_WATER = """
+[case]
+name = "still"
+t_end = 0.1
+[output]
+every = 0.01
+vtk = false
+[domain]
+size = [0.3, 0.3, 0.16]
+[fluid]
+density = 1000.0
+dp = 0.0125
+blocks = [{{ min = [0.0, 0.0, 0.0], max = [0.3, 0.3, 0.1] }}]
+[sph]
+boundary = "mdbc"
+h_swl = 0.1
+grain_lattice = "{lattice}"
+[[grains]]
+shape = "box"
+size = [0.06, 0.06, 0.06]
+density = 1250.0
+node_count = 150
+fixed = true
+position = [0.155, 0.155, 0.055]
+"""
+
+
+@pytest.mark.slow
+def test_still_water_round_a_box_off_the_fluids_lattice_stays_still(tmp_path):
+    # A fixed 60 mm box (the cube pack's, 4.8 dp at 12.5 mm) mid-water, placed so that its body
+    # lattice lies 0.4 dp off the fluid's. Still water must stay still: by 0.1 s the tank alone reaches 3.8 mm/s rms
+    # from its start-up, with the box on the fitted lattice 6.1 mm/s (the first fluid layer meets
+    # the box's lattice off its own). On the body lattice the first layer lies 0.92 dp under
+    # every face and the water gains energy without end: 24 mm/s at 0.1 s; round the resting cube
+    # pack that flow grew until it lifted cubes (docs/validation/leaks, still_water.py).
+    path = tmp_path / "still.toml"
+    path.write_text(STILL_WATER.format(lattice="fitted"))
+    run = simulation.Run(*simulation.prepare(str(path), out=str(tmp_path / "run")))
+    run.run()
+    f = run.fluid
+    rms = float(np.sqrt(np.mean(np.sum(f.state.fluid_v ** 2, axis=1))))
+    assert rms < 0.010, rms
