@@ -13,7 +13,9 @@ Variants (grains fixed unless said): the tank alone; a 60 mm box (the cube pack'
 mid-water off the fluid's lattice, and two such boxes touching face to face, with each grain
 lattice (``sph.grain_lattice``); a sphere of radius 30 mm off the lattice; a box on the fluid's
 lattice (where the body lattice continues the fluid's); three free boxes resting on the floor
-(two side by side, one on top), each pressed 20 µm into what it rests on.
+(two side by side, one on top), each pressed 20 µm into what it rests on; and, on the body
+lattice, the same fixed, without the impermeability correction, without the dry test
+(``mdbc_dry = "none"``) and with the ghosts inside another solid at the particle.
 """
 
 import csv
@@ -43,6 +45,7 @@ blocks = [{{ min = [0.0, 0.0, 0.0], max = [0.3, 0.3, 0.1] }}]
 boundary = "mdbc"
 h_swl = 0.1
 grain_lattice = "{lattice}"
+{sph}
 [dem]
 kn = 1.0e4
 kt = 9.0e3
@@ -90,22 +93,27 @@ VARIANTS = {
     "box on the fluid's lattice, body lattice": ("body", ON),
     "three free boxes resting on the floor, body lattice": ("body", RESTING),
     "three free boxes resting on the floor, fitted lattice": ("fitted", RESTING),
+    # is it the correction, the contacts, the dry test or the ghosts? (body lattice)
+    "three fixed boxes resting on the floor, body lattice": ("body", RESTING.replace("fixed = false", "fixed = true")),
+    "three free boxes resting on the floor, body lattice, impermeable = false": ("body", RESTING, "impermeable = false"),
+    "two boxes touching, body lattice, mdbc_dry = none": ("body", PAIR, 'mdbc_dry = "none"'),
+    "two boxes touching, body lattice, ghost_in_solid = particle": ("body", PAIR, 'ghost_in_solid = "particle"'),
 }
 
 
 def slug(name):
-    return name.replace(",", "").replace("'", "").replace(" ", "-")
+    return name.replace(",", "").replace("'", "").replace(" = ", "-").replace(" ", "-")
 
 
 def run_variant(out, name, t_end):
     """(energy table, impermeability counters, fluid mass) of one variant run to t_end."""
-    lattice, grains = VARIANTS[name]
+    lattice, grains, *sph = VARIANTS[name]
     d = out / slug(name)
     summary = d / "run" / "summary.json"
     if not (summary.exists() and json.loads(summary.read_text())["final_time"] >= t_end - 1e-9):
         d.mkdir(parents=True, exist_ok=True)
         path = d / "case.toml"
-        path.write_text(TANK.format(name=slug(name), t_end=t_end, lattice=lattice) + grains)
+        path.write_text(TANK.format(name=slug(name), t_end=t_end, lattice=lattice, sph="\n".join(sph)) + grains)
         simulation.Run(*simulation.prepare(str(path), out=str(d / "run"))).run()
     s = json.loads(summary.read_text())
     e = np.genfromtxt(d / "run" / "energy.csv", delimiter=",", names=True)
