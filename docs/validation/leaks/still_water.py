@@ -27,6 +27,8 @@ import numpy as np
 
 from sphidem.run import simulation
 
+RHO0, DP = 1000.0, 0.0125
+
 TANK = """
 [case]
 name = "{name}"
@@ -38,8 +40,8 @@ leaks = true
 [domain]
 size = [0.3, 0.3, 0.2]
 [fluid]
-density = 1000.0
-dp = 0.0125
+density = {rho0}
+dp = {dp}
 blocks = [{{ min = [0.0, 0.0, 0.0], max = [0.3, 0.3, 0.1] }}]
 [sph]
 boundary = "mdbc"
@@ -113,11 +115,11 @@ def run_variant(out, name, t_end):
     if not (summary.exists() and json.loads(summary.read_text())["final_time"] >= t_end - 1e-9):
         d.mkdir(parents=True, exist_ok=True)
         path = d / "case.toml"
-        path.write_text(TANK.format(name=slug(name), t_end=t_end, lattice=lattice, sph="\n".join(sph)) + grains)
+        path.write_text(TANK.format(name=slug(name), t_end=t_end, lattice=lattice, sph="\n".join(sph), rho0=RHO0, dp=DP) + grains)
         simulation.Run(*simulation.prepare(str(path), out=str(d / "run"))).run()
     s = json.loads(summary.read_text())
     e = np.genfromtxt(d / "run" / "energy.csv", delimiter=",", names=True)
-    return e, s["impermeability"], s["particles"]["fluid"] * 1000.0 * 0.0125 ** 3
+    return e, s["impermeability"], s["particles"]["fluid"] * RHO0 * DP ** 3
 
 
 def main():
@@ -135,8 +137,9 @@ def main():
             "largest grain KE (J)", "grain corrections", "wall corrections"]
     table = out / "still_water.csv"
     if table.exists():  # the rows of other variants or durations stay
+        done = {(r[0], r[1]) for r in rows}
         with open(table, newline="") as fh:
-            old = [r for r in list(csv.reader(fh))[1:] if (r[0], float(r[1])) not in {(r[0], r[1]) for r in rows}]
+            old = [r for r in list(csv.reader(fh))[1:] if (r[0], float(r[1])) not in done]
         rows = [[r[0]] + [float(v) for v in r[1:7]] + [int(v) for v in r[7:]] for r in old] + rows
     with open(table, "w", newline="") as fh:
         w = csv.writer(fh)
@@ -146,6 +149,7 @@ def main():
     print("|" + "---|" * len(head))
     for r in rows:
         print("| " + " | ".join([r[0], f"{r[1]:g}"] + [f"{v:.3g}" for v in r[2:7]] + [str(r[7]), str(r[8])]) + " |")
+
 
 if __name__ == "__main__":
     main()

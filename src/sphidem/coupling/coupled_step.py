@@ -35,15 +35,15 @@ class CoupledSystem:
     """A :class:`~sphidem.sph.FluidSystem` and a DEM (solver + state) stepped together."""
 
     def __init__(self, fluid, dem_solver, dem_state, n_layers: int, ghost_in_solid: str = "mirror",
-                 tank_size=None, open_top: bool = True, lattice_pose=None, conform: bool = False,
-                 fitted: bool = False):
+                 tank_size=None, open_top: bool = True, lattice_pose=None, lattice: str = "body"):
         """``ghost_in_solid``: "mirror" or "particle", where an mDBC particle whose ghost node lies
         inside another solid interpolates (:mod:`sphidem.coupling.covered_ghosts`);
         ``tank_size``/``open_top``: the tank, for the grains' ghosts behind its walls;
         ``lattice_pose``: (x (G, 3), q (G, 4)), the initial poses at which each grain's boundary
         particles are sampled on the tank's lattice (None: the body-frame lattice per shape;
-        :mod:`sphidem.coupling.grain_particles`); ``conform``: each layer moved onto its level
-        φ = (k + ½)dp (:func:`~sphidem.coupling.grain_particles.sample_shell`)."""
+        :mod:`sphidem.coupling.grain_particles`); ``lattice``: the body-frame lattice's kind,
+        ``sph.grain_lattice`` ("body"; "surface": each layer moved onto its level φ = (k + ½)dp;
+        "fitted": fitted to each shape's extents; :func:`~sphidem.coupling.grain_particles.sample_shell`)."""
         if ghost_in_solid == "particle" and fluid.params.boundary == "mdbc" and not fluid.backend.ghost_particles:
             raise InputError("run", f"{fluid.backend.name!r} has no sph.ghost_in_solid = \"particle\" yet; use "
                              "\"mirror\" or run.backend = \"cpu\"", field="backend")
@@ -53,7 +53,8 @@ class CoupledSystem:
         model = dem_solver.model
         dp = fluid.params.dp
         if lattice_pose is None:
-            shells = [sample_shell(s, dp, n_layers, conform=conform, fitted=fitted) for s in model.shapes]
+            shells = [sample_shell(s, dp, n_layers, conform=lattice == "surface", fitted=lattice == "fitted")
+                      for s in model.shapes]
         else:
             x0, rot0 = lattice_pose[0], rotation_matrices(np.asarray(lattice_pose[1], REAL))
         body_x, body_n, body_g, grain = [], [], [], []

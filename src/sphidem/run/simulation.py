@@ -113,8 +113,7 @@ class Run:
                                          tank_size=case.domain.size, open_top=case.domain.open_top,
                                          lattice_pose=((scene.state.x.copy(), scene.state.q.copy())
                                                        if case.sph.grain_lattice == "tank" else None),
-                                         conform=case.sph.grain_lattice == "surface",
-                                         fitted=case.sph.grain_lattice == "fitted")
+                                         lattice=case.sph.grain_lattice)
         if resuming and self.fluid is not None:
             checkpoint.restore_fluid(self.fluid, extra)
             if self.coupled is not None:
