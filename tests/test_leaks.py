@@ -68,3 +68,33 @@ def test_run_writes_the_leak_table(tmp_path):
         assert int(r["fluid"]) + excluded == n0
     # the initial state holds no water inside the grain (the fill removes those sites)
     assert int(rows[0]["inside_grain"]) == 0 and int(rows[0]["behind_wall"]) == 0
+
+
+def test_a_lone_droplet_under_the_density_limit_returns_to_rho0_and_one_in_the_water_is_excluded(tmp_path):
+    """A particle under 0.7 ρ0 with no fluid within 2h is a droplet in air (p = 0): kept at ρ0 and
+    counted; one under the limit with water round it is excluded, as before; with
+    run.lone_droplets = "exclude" both go, as in DualSPHysics."""
+    for mode in ("rho0", "exclude"):
+        (tmp_path / mode).mkdir()
+        case, source, scene, run_dir = prepared(tmp_path / mode, "", name="droplets", depth=0.06)
+        case.run.lone_droplets = mode
+        case.run.max_fluid_out_fraction = 1.0
+        run = simulation.Run(case, source, scene, run_dir)
+        f = run.fluid
+        n0, rho0, h = f.n_fluid, f.params.rho0, f.model.h
+        x = f.state.fluid_x
+        top = x[:, 2].max()
+        # particle 0 lifted 2.5h above the water's top: nothing within 2h of it
+        lone_id = int(f.state.fluid_id[0])
+        x[0] = [x[0, 0], x[0, 1], top + 2.5 * h]
+        wet = int(np.argmin(np.abs(x[:, 2] - 0.5 * top) + np.abs(x[:, 0] - x[:, 0].mean())))
+        wet_id = int(f.state.fluid_id[wet])
+        f.state.fluid_rho[[0, wet]] = 0.65 * rho0
+        check_fluid(f, case)
+        ids = f.state.fluid_id.tolist()
+        assert wet_id not in ids and f.state.excluded_by["density"] == (1 if mode == "rho0" else 2)
+        if mode == "rho0":
+            assert lone_id in ids and f.state.droplets == 1 and f.n_fluid == n0 - 1
+            assert f.state.fluid_rho[ids.index(lone_id)] == rho0
+        else:
+            assert lone_id not in ids and f.state.droplets == 0 and f.n_fluid == n0 - 2

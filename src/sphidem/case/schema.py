@@ -59,6 +59,11 @@ class RunSection(Section):
                                           "excluded (left the domain, passed through a wall or left the density range) before the run stops")
     rho_out: tuple[float, float] = Field((0.7, 1.3), description="fluid particles with a density outside these "
                                          "multiples of ρ0 are excluded (DualSPHysics RhopOutMin/Max: 700/1300 kg/m³)")
+    lone_droplets: Literal["rho0", "exclude"] = Field("rho0", description="a fluid particle whose density fell "
+                                                     "under rho_out's low limit with no other fluid particle within "
+                                                     "2h (a droplet left alone by the water or a solid face): \"rho0\" "
+                                                     "returns its density to ρ0 (a droplet in air is at atmospheric "
+                                                     "pressure) and counts it; \"exclude\" removes it, as DualSPHysics does")
     relax_overlaps: bool = Field(False, description="separate grains overlapping at start by a short DEM relaxation")
     max_initial_overlap: float = Field(0.05, ge=0, description="largest initial overlap accepted, as a fraction of the grain's equivalent radius")
 

@@ -61,6 +61,7 @@ def fluid_arrays(fluid) -> dict:
     out["f_n_steps"] = st.n_steps
     out["f_n_excluded"] = st.n_excluded
     out.update({f"f_excluded_{k}": v for k, v in st.excluded_by.items()})
+    out["f_droplets"] = st.droplets
     out.update({f"f_penetration_{k}": v for k, v in st.penetration.items()})
     out["f_dt_first"] = st.dt_first if st.dt_first is not None else -1.0
     return out
@@ -78,6 +79,7 @@ def restore_fluid(fluid, extra: dict) -> None:
     # checkpoints written before the reasons were kept count every exclusion as "wall"
     st.excluded_by = {k: int(extra.get(f"f_excluded_{k}", 0)) for k in EXCLUSION_REASONS}
     st.excluded_by["wall"] += st.n_excluded - sum(st.excluded_by.values())
+    st.droplets = int(extra.get("f_droplets", 0))
     st.penetration = {k: float(extra.get(f"f_penetration_{k}", 0.0)) for k in st.penetration}
     dt_first = float(extra["f_dt_first"])
     st.dt_first = None if dt_first < 0 else dt_first

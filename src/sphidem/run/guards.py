@@ -100,11 +100,51 @@ def through_walls(x, size, open_top: bool, dp: float) -> np.ndarray:
     return out
 
 
+def lone(x, candidates, radius) -> np.ndarray:
+    """Mask over ``candidates`` (indices into x) of the points with no other point of x closer
+    than ``radius``."""
+    alone = np.ones(len(candidates), bool)
+    for k, i in enumerate(candidates):
+        d2 = np.einsum("ij,ij->i", x - x[i], x - x[i])
+        d2[i] = np.inf
+        alone[k] = d2.min(initial=np.inf) >= radius * radius
+    return alone
+
+
+def _return_lone_droplets(fluid, flagged, rho_lo, where) -> np.ndarray:
+    """Of the ``flagged`` particles, those under ``rho_lo`` with no other fluid particle within
+    the kernel's support 2h get ρ = ρ0 and are counted in ``state.droplets``; returns their mask.
+
+    Why: with the continuity equation a particle's density falls as it moves away from the
+    particles it had in reach, dρ_a/dt = Σ_b m_b v_ab·∇_a W_ab < 0, and one sliding off a solid face
+    or thrown off the water alone keeps that deficit with nothing left to restore it, though a
+    droplet in air is at atmospheric pressure (ρ = ρ0). Its mass is a particle's, unchanged; no
+    other particle is in its reach, so no other is affected at this step."""
+    st = fluid.state
+    rho = st.fluid_rho
+    low = np.nonzero(flagged & (rho < rho_lo))[0]
+    mask = np.zeros(len(rho), bool)
+    if low.size == 0:
+        return mask
+    alone = low[lone(st.fluid_x, low, 2.0 * fluid.model.h)]
+    if alone.size:
+        mask[alone] = True
+        fluid.last_droplets = (f"{where}: {alone.size} lone droplet(s) returned from ρ = "
+                               f"{rho[alone].min():.4g}-{rho[alone].max():.4g} kg/m³ to ρ0 (ids {st.fluid_id[alone][:10].tolist()})")
+        rho = rho.copy()
+        rho[alone] = fluid.params.rho0
+        st.fluid_rho = rho  # an assignment: on a device backend it is sent back
+        st.droplets += int(alone.size)
+    return mask
+
+
 def check_fluid(fluid, case) -> np.ndarray:
     """Exclude fluid particles that left the domain, passed through a tank wall
     (:func:`through_walls`) or whose density left ``run.rho_out``·ρ0 (DualSPHysics' RhopOut:
     700-1300 kg/m³ for water), as DualSPHysics does with its domain and density limits; stop
-    the run when more than ``run.max_fluid_out_fraction`` of the fluid has been excluded.
+    the run when more than ``run.max_fluid_out_fraction`` of the fluid has been excluded. A
+    particle under the low density limit with no fluid within 2h is a lone droplet: with
+    ``run.lone_droplets = "rho0"`` it is returned to ρ0 and kept (:func:`_return_lone_droplets`).
     Returns the ids excluded now."""
     rho0 = fluid.params.rho0
     lo, hi = case.run.rho_out
@@ -115,6 +155,10 @@ def check_fluid(fluid, case) -> np.ndarray:
     x = fluid.state.fluid_x
     n = x.shape[0]
     where = f"step {fluid.state.n_steps}, t = {fluid.state.t:.6g} s"
+    if case.run.lone_droplets == "rho0":
+        dense = dense & ~_return_lone_droplets(fluid, dense & ~out, lo * rho0, where)
+        if not (out.any() or dense.any()):
+            return np.zeros(0, np.int64)
     # above the walls' top: left through the open top (the one acceptable way out); else a wall
     top = out & (x[:, 2] > float(case.domain.size[2])) if case.domain.open_top else np.zeros(n, bool)
     wall = out & ~top

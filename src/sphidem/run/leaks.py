@@ -11,7 +11,8 @@ A diagnostic (``output.leaks = true``) written to ``leaks.csv`` at every table t
 - ``excluded_top`` / ``excluded_wall`` / ``excluded_density``: particles removed so far by the
   run's guard (:func:`sphidem.run.guards.check_fluid`): above the walls' top (left through the
   open top), more than dp/2 behind a wall or out of the domain elsewhere, or out of the density
-  range.
+  range; ``droplets_reset``: particles found alone under the density limit and returned to ρ0
+  instead (``run.lone_droplets = "rho0"``), not excluded.
 
 - ``corrected_*``: the impermeability corrections made so far (:mod:`sphidem.sph.impermeability`):
   particle-steps put back out of the tank walls and the grains, the volume m/ρ of those
@@ -27,7 +28,7 @@ from ..dem.rigid_motion import rotation_matrices
 from ..sph.impermeability import COUNTERS
 
 COLUMNS = ("t", "step", "fluid", "inside_grain", "max_depth_grain", "behind_wall", "max_depth_wall",
-           "excluded_top", "excluded_wall", "excluded_density") + tuple(f"corrected_{k}" for k in COUNTERS)
+           "excluded_top", "excluded_wall", "excluded_density", "droplets_reset") + tuple(f"corrected_{k}" for k in COUNTERS)
 
 
 def inside_grains(x, model, state):
@@ -73,4 +74,4 @@ def leak_row(t, step, fluid, model, state, size, open_top):
     beh, dw = behind_walls(x, size, open_top)
     ex = fluid.state.excluded_by
     return [t, step, fluid.n_fluid, int(ins.sum()), float(dg.max(initial=0.0)), int(beh.sum()),
-            float(dw.max(initial=0.0)), ex["top"], ex["wall"], ex["density"]] + [fluid.state.penetration[k] for k in COUNTERS]
+            float(dw.max(initial=0.0)), ex["top"], ex["wall"], ex["density"], fluid.state.droplets] + [fluid.state.penetration[k] for k in COUNTERS]

@@ -322,9 +322,11 @@ class Run:
         if self.fluid is not None and self.fluid.params.impermeable:
             c = self.fluid.state.penetration
             log.info("impermeability: %d particle-steps put back out of the tank walls and %d out of grains "
-                     "(volume %.3g and %.3g m³, impulse %.3g and %.3g N·s), deepest %.3g m; excluded: %s",
+                     "(volume %.3g and %.3g m³, impulse %.3g and %.3g N·s), deepest %.3g m; excluded: %s; "
+                     "lone droplets returned to ρ0: %d",
                      c["wall_corrections"], c["grain_corrections"], c["wall_volume"], c["grain_volume"],
-                     c["wall_impulse"], c["grain_impulse"], c["max_depth"], self.fluid.state.excluded_by)
+                     c["wall_impulse"], c["grain_impulse"], c["max_depth"], self.fluid.state.excluded_by,
+                     self.fluid.state.droplets)
         self.out.close()
         return summary
 
@@ -340,8 +342,11 @@ class Run:
         if self.model is not None:
             check_state(self.state, self.solver, self.case)
         if self.fluid is not None:
+            droplets = self.fluid.state.droplets
             if check_fluid(self.fluid, self.case).size:
                 self.out.log.info("%s", self.fluid.last_exclusion)
+            if self.fluid.state.droplets > droplets:
+                self.out.log.info("%s", self.fluid.last_droplets)
 
     def _summary(self, status, message, wall, steps_here, wall_here):
         s, m, f = self.state, self.model, self.fluid
@@ -359,7 +364,7 @@ class Run:
         if f is not None:
             out.update({"dp": f.params.dp, "fluid_kinetic_energy": f.kinetic_energy(), "fluid_excluded": f.state.n_excluded,
                         "particle_steps_per_second": rate * f.n_fluid, "boundary": f.params.boundary,
-                        "excluded_by": dict(f.state.excluded_by), "impermeability": dict(f.state.penetration)})
+                        "excluded_by": dict(f.state.excluded_by), "droplets_reset": f.state.droplets, "impermeability": dict(f.state.penetration)})
         return out
 
     def _install_signals(self):

@@ -37,7 +37,8 @@ class FluidState:
     kg/m³, bound_acc (M,3) m/s² (the fluid acceleration each body particle received, for the
     coupling, and each fixed wall particle with ``wall_loads``), bound_wet (M,) mDBC wet flags of the last force evaluation, bound_id (M,) original
     index; t s, n_steps; wall_time s spent stepping; n_excluded and excluded_by (reason → count,
-    set by the run's guard); penetration: the impermeability corrections so far
+    set by the run's guard); droplets: particles the guard found alone under the density limit and
+    returned to ρ0 (``run.lone_droplets``); penetration: the impermeability corrections so far
     (:data:`sphidem.sph.impermeability.COUNTERS`); dt_first: the first time step (s), the scale of
     the collapse test.
     """
@@ -57,6 +58,7 @@ class FluidState:
     wall_time: float = 0.0
     n_excluded: int = 0
     excluded_by: dict = field(default_factory=lambda: dict.fromkeys(EXCLUSION_REASONS, 0))
+    droplets: int = 0
     penetration: dict = field(default_factory=imp.new_counters)
     dt_first: float | None = None
 

@@ -126,6 +126,7 @@ class FluidSystem:
         cls = fluid_backend(backend) if isinstance(backend, str) else backend
         self.backend = cls(model, state)
         self.last_exclusion = ""
+        self.last_droplets = ""
         self._at_n = None
 
     @classmethod
