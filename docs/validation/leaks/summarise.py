@@ -49,6 +49,9 @@ def summary(run_dir):
         s["file"] = s["case"] + (f"_{pack}" if pack else "") + f"_{s['boundary']}_{s['dp'] * 1e3:g}mm.csv"
     excl = {k: int(last[k]) for k in ("excluded_top", "excluded_wall", "excluded_density")}
     total = sum(excl.values())
+    # kept, not excluded: lone particles under the density limit returned to ρ0 (run.lone_droplets)
+    n_drop = int(last.get("droplets_reset", 0) or 0)
+    droplets = f"; {n_drop} lone droplet{'s' if n_drop > 1 else ''} returned to ρ0" if n_drop else ""
     if "corrected_wall_corrections" in last:
         c = {k[len("corrected_"):]: float(v) for k, v in last.items() if k.startswith("corrected_")}
         net = [c.get(f"grain_impulse_{a}", 0.0) for a in "xyz"]
@@ -62,7 +65,7 @@ def summary(run_dir):
     return (f"| {s['name']} | {s['dp'] * 1e3:g} | {s['boundary']} | {float(last['t']):.3g} | {n0} | "
             f"{peak('inside_grain', 'max_depth_grain')} | {peak('behind_wall', 'max_depth_wall')} | "
             f"{excl['excluded_top']} / {excl['excluded_wall']} / {excl['excluded_density']} "
-            f"({100 * total / n0:.2f} %) | {corr} |"), s
+            f"({100 * total / n0:.2f} %){droplets} | {corr} |"), s
 
 
 def main():

@@ -83,8 +83,24 @@ def _damped_fall(solver, state, spec, steps, progress):
     return k, ratio
 
 
+class _Progress:
+    """Logs the settling's progress at most every ``every`` seconds of wall time (it can take
+    tens of minutes for CT grains of many nodes, before the run's own log exists)."""
+
+    def __init__(self, phase: str, every: float = 30.0):
+        self.phase, self.every = phase, every
+        self.start = self.last = time.perf_counter()
+
+    def __call__(self, k, steps):
+        now = time.perf_counter()
+        if now - self.last >= self.every:
+            self.last = now
+            log.info("settling the pack %s: DEM step %d of at most %d, %.0f s", self.phase, k, steps, now - self.start)
+
+
 def settle(solver, state: DemState, case, progress=None) -> dict:
-    """Settle the pack in place: first inside the mould, then (``pack.settle_free``) free; a report."""
+    """Settle the pack in place: first inside the mould, then (``pack.settle_free``) free; a report.
+    ``progress(k, steps)`` is called every few hundred steps (default: a log line every 30 s)."""
     spec = case.pack
     model = solver.model
     p = model.params
@@ -101,12 +117,12 @@ def settle(solver, state: DemState, case, progress=None) -> dict:
             model.wall_normal = np.concatenate([model.wall_normal, nrm]).astype(model.wall_normal.dtype)
             state.wall_ft = np.zeros((state.wall_ft.shape[0], model.wall_point.shape[0], 3), state.wall_ft.dtype)
             state.wall_ft[:, :n_walls] = saved[4]
-            total, ratio = _damped_fall(solver, state, spec, steps, progress)
+            total, ratio = _damped_fall(solver, state, spec, steps, progress or _Progress("in its mould"))
             kept = state.wall_ft[:, :n_walls].copy()
             model.wall_point, model.wall_normal = saved[2], saved[3]
             state.wall_ft = kept
         if spec.settle_free or not spec.mould:
-            k, ratio = _damped_fall(solver, state, spec, steps, progress)  # the mould lifted
+            k, ratio = _damped_fall(solver, state, spec, steps, progress or _Progress("free"))  # the mould lifted
             total += k
     finally:
         p.damping, p.damping_coefficient = saved[0], saved[1]
