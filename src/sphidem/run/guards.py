@@ -10,6 +10,7 @@ import numpy as np
 from ..backends.compile import plain
 from ..backends.cpu.compiler import cpu
 from ..precision import JIT, JIT_STRICT
+from ..sph.neighbours import neighbour_pairs
 
 OVERLAP_LIMIT = 0.5
 """largest node overlap accepted during a run, as a fraction of the smallest equivalent radius"""
@@ -100,17 +101,6 @@ def through_walls(x, size, open_top: bool, dp: float) -> np.ndarray:
     return out
 
 
-def lone(x, candidates, radius) -> np.ndarray:
-    """Mask over ``candidates`` (indices into x) of the points with no other point of x closer
-    than ``radius``."""
-    alone = np.ones(len(candidates), bool)
-    for k, i in enumerate(candidates):
-        d2 = np.einsum("ij,ij->i", x - x[i], x - x[i])
-        d2[i] = np.inf
-        alone[k] = d2.min(initial=np.inf) >= radius * radius
-    return alone
-
-
 def _return_lone_droplets(fluid, flagged, rho_lo, where) -> np.ndarray:
     """Of the ``flagged`` particles, those under ``rho_lo`` with no other fluid particle within
     the kernel's support 2h get ρ = ρ0 and are counted in ``state.droplets``; returns their mask.
@@ -126,7 +116,9 @@ def _return_lone_droplets(fluid, flagged, rho_lo, where) -> np.ndarray:
     mask = np.zeros(len(rho), bool)
     if low.size == 0:
         return mask
-    alone = low[lone(st.fluid_x, low, 2.0 * fluid.model.h)]
+    # each query meets itself: alone when that is its one pair within the support
+    pairs = neighbour_pairs(st.fluid_x[low], st.fluid_x, 2.0 * fluid.model.h, fluid.model.grid)
+    alone = low[np.bincount(pairs[:, 0], minlength=low.size) == 1]
     if alone.size:
         mask[alone] = True
         fluid.last_droplets = (f"{where}: {alone.size} lone droplet(s) returned from ρ = "
