@@ -127,8 +127,10 @@ def test_the_device_cell_list_is_the_cpu_counting_sort():
 
 def _tiny_tank(backend, boundary, precision="float64"):
     """12 fluid particles in a 3 × 2 × 4 cm tank with two wall layers (h = dp: the fewest
-    boundary particles, so that the simulator takes seconds), moving, one behind the floor."""
-    p = replace(cases._params(0.01, {}), boundary=boundary, hdp=1.0, precision=precision)
+    boundary particles, so that the simulator takes seconds), moving, one behind the floor.
+    ``boundary`` "mdbc, predictor only": mDBC with ``mdbc_corrector = False``."""
+    p = replace(cases._params(0.01, {}), boundary=boundary.split(",")[0], hdp=1.0, precision=precision,
+                mdbc_corrector="predictor only" not in boundary)
     size = np.array([0.03, 0.02, 0.04])
     fluid = cases.fill_block((0, 0, 0), (0.02, 0.02, 0.03), 0.01)
     walls = cases.tank_walls(size, 0.01, cases.wall_layers(0.01, 0.01))
@@ -139,7 +141,7 @@ def _tiny_tank(backend, boundary, precision="float64"):
                              backend=backend)
 
 
-@pytest.mark.parametrize("boundary", ["dbc", "mdbc"])
+@pytest.mark.parametrize("boundary", ["dbc", "mdbc", "mdbc, predictor only"])
 def test_steps_on_the_device_equal_the_cpu(boundary):
 
     a = _tiny_tank("cpu", boundary)

@@ -189,3 +189,40 @@ def test_a_flow_onto_new_walls_is_bitwise_the_same_with_the_unreached_boundary_p
     assert (after & ~before).sum() > 20  # the water reached boundary particles it did not reach at first
     for a, b in zip(*states):
         assert np.array_equal(a, b)
+
+
+def test_mdbc_corrector_off_interpolates_once_a_step_and_the_corrector_uses_the_predictors_densities():
+    """``mdbc_corrector = False`` (DualSPHysics' default): the ghost interpolation runs in the
+    predictor only, and the corrector's forces see the wall densities and wet flags it left;
+    the default interpolates in both (twice a step)."""
+    from sphidem.sph import dam_break_case
+
+    for corrector, per_step in ((True, 2), (False, 1)):
+        case = dam_break_case(0.03, boundary="mdbc", mdbc_corrector=corrector)
+        s = case.system
+        s.state.fluid_v[:] = (3.0, 0.0, -1.0)
+        backend = s.backend
+        full = backend._mdbc
+        calls = []
+
+        def counted(*a, _full=full, _calls=calls):
+            _calls.append(1)
+            return _full(*a)
+        backend._mdbc = counted
+        seen = []
+        forces = backend.forces
+
+        def recorded(fx, fv, frho, brho, ghosts=True, _forces=forces, _seen=seen):
+            out = _forces(fx, fv, frho, brho, ghosts)
+            _seen.append((brho.copy(), s.state.bound_wet.copy()))
+            return out
+        backend.forces = recorded
+        for _ in range(5):
+            s.step()
+        assert len(calls) == per_step * 5
+        for k in range(0, len(seen), 2):
+            (rho_p, wet_p), (rho_c, wet_c) = seen[k], seen[k + 1]
+            if corrector:
+                assert not np.array_equal(rho_p, rho_c)  # the water moved: new ghost densities
+            else:
+                assert np.array_equal(rho_p, rho_c) and np.array_equal(wet_p, wet_c)

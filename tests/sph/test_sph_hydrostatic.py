@@ -20,11 +20,17 @@ SIZE = (0.1, 0.05, 0.12)
 _CACHE = {}
 
 
+# "mdbc, predictor only": the ghost densities interpolated once a step (sph.mdbc_corrector =
+# false, DualSPHysics' default); still water must not tell the difference
+VARIANTS = {"dbc": dict(boundary="dbc"), "mdbc": dict(boundary="mdbc"),
+            "mdbc, predictor only": dict(boundary="mdbc", mdbc_corrector=False)}
+
+
 def _settle(boundary):
     if boundary in _CACHE:
         return _CACHE[boundary]
     # wall_loads: the test below sums the walls' reaction
-    case = hydrostatic_case(0.01, size=SIZE, depth=H, boundary=boundary, wall_loads=True)
+    case = hydrostatic_case(0.01, size=SIZE, depth=H, wall_loads=True, **VARIANTS[boundary])
     s = case.system
     mid = np.array([[0.5 * SIZE[0], 0.5 * SIZE[1], 0.5 * H]])
     samples = []
@@ -36,7 +42,7 @@ def _settle(boundary):
     return _CACHE[boundary]
 
 
-@pytest.fixture(scope="module", params=["dbc", "mdbc"])
+@pytest.fixture(scope="module", params=list(VARIANTS))
 def settled(request):
     import numba
     n = numba.get_num_threads()
@@ -51,7 +57,7 @@ def settled(request):
 # whose ghost node lies above the free surface (side walls above the water) kept pushing the
 # surface particles down (and the Shepard fallback there gave them the density of the water
 # below); they are now dry and exert no pressure (see sphidem.sph.boundary).
-TOLERANCE = {"dbc": 0.02, "mdbc": 0.02}
+TOLERANCE = {"dbc": 0.02, "mdbc": 0.02, "mdbc, predictor only": 0.02}
 
 
 def test_mid_depth_pressure_is_hydrostatic(settled):

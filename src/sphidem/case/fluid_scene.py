@@ -39,7 +39,8 @@ def fluid_parameters(case) -> FluidParameters:
                            gravity=tuple(case.dem.gravity), h_swl=s.h_swl, resort_every=s.resort_every,
                            parallel=case.run.parallel, mdbc_dry=s.mdbc_dry,
                            p_min=-math.inf if s.min_pressure is None else s.min_pressure, wall_loads=s.wall_loads,
-                           impermeable=s.impermeable, precision=case.run.precision)
+                           impermeable=s.impermeable, precision=case.run.precision,
+                           mdbc_corrector=s.mdbc_corrector)
 
 
 def build_fluid(case, source, model=None, state=None) -> FluidSystem:

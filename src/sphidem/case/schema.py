@@ -221,6 +221,10 @@ class SphSection(Section):
         "\"hydrostatic\": its ghost node is above the free surface; \"pressure\" (default): that, unless "
         "the fluid particle's pressure exceeds ρ0·g·2h (impacts); \"none\": never (DualSPHysics); "
         "see sphidem.sph.boundary")
+    mdbc_corrector: bool = Field(
+        True, description="mDBC: interpolate the wall particles' densities again for the corrector's forces (at "
+        "n + ½); false: the corrector uses the predictor's, at n, as DualSPHysics does by default "
+        "(MdbcCorrector = 0), which halves mDBC's cost")
     ghost_in_solid: Literal["mirror", "particle"] = Field(
         "mirror", description="mDBC with grains: where a boundary particle whose ghost node lies inside another "
         "solid (a grain, or the tank walls for a grain's particle) interpolates its density: at the ghost "

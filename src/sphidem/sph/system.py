@@ -54,7 +54,9 @@ class FluidParameters:
     the boundary pass skips that work); impermeable: put fluid particles found behind the tank's
     planes (``FluidModel.tank_size``) back on them, see :mod:`sphidem.sph.impermeability`;
     precision: "float64" or "mixed", float32 pair arithmetic in the fluid and boundary passes
-    (:data:`sphidem.precision.PRECISIONS`; mDBC's 4×4 solve stays float64).
+    (:data:`sphidem.precision.PRECISIONS`; mDBC's 4×4 solve stays float64); mdbc_corrector: the
+    mDBC densities interpolated again for the corrector's forces, at n + ½ [MdbcCorrector]; off,
+    the corrector uses the predictor's (at n), DualSPHysics' default, which halves mDBC's cost.
     """
 
     dp: float
@@ -77,6 +79,7 @@ class FluidParameters:
     wall_loads: bool = False
     impermeable: bool = True
     precision: str = "float64"
+    mdbc_corrector: bool = True
 
     def validate(self, source="FluidParameters"):
         """Raise :class:`~sphidem.errors.InputError` on a value the solver cannot use."""
@@ -203,7 +206,7 @@ class FluidSystem:
     def corrector(self, dt):
         """Forces at n + ½ and the state to n + 1."""
         b = self.backend
-        acc, drho, bdrho, visc = b.forces(*b.current())
+        acc, drho, bdrho, visc = b.forces(*b.current(), ghosts=self.params.mdbc_corrector)
         b.corrector_update(self._at_n, acc, drho, bdrho, dt)
 
     def end_step(self, dt):

@@ -88,16 +88,18 @@ class CpuFluid(FluidBackend):
         """Copies of (r, v, ρ, ρ_b), the state the corrector starts from again."""
         return tuple(a.copy() for a in self.current())
 
-    def forces(self, fx, fv, frho, brho):
+    def forces(self, fx, fv, frho, brho, ghosts=True):
         """One interaction: returns (acc (N,3), dρ/dt (N,), boundary dρ/dt (M,), visc (N,)).
 
-        With mDBC, ``brho`` is overwritten by the ghost-node densities first, and the state's
-        ``bound_wet`` (M,) by the wet flags (0: ghost node above the free surface, no pressure
-        force; all 1 with DBC). Also sets ``bound_acc`` (fluid acceleration received by each
-        body particle, and each fixed wall particle with ``wall_loads``; 0 otherwise)."""
-        return self._run(self._forces, fx, fv, frho, brho)
+        With mDBC and ``ghosts``, ``brho`` is overwritten by the ghost-node densities first, and
+        the state's ``bound_wet`` (M,) by the wet flags (0: ghost node above the free surface, no
+        pressure force; all 1 with DBC); without ``ghosts`` both are used as they are (the
+        predictor's, ``sph.mdbc_corrector = false``). Also sets ``bound_acc`` (fluid acceleration
+        received by each body particle, and each fixed wall particle with ``wall_loads``; 0
+        otherwise)."""
+        return self._run(self._forces, fx, fv, frho, brho, ghosts)
 
-    def _forces(self, fx, fv, frho, brho):
+    def _forces(self, fx, fv, frho, brho, ghosts):
         md, s = self.model, self.state
         p, g = md.params, md.grid
         n = fx.shape[0]
@@ -110,8 +112,10 @@ class CpuFluid(FluidBackend):
         fp = np.empty(n, REAL)
         self._pressure(frho, p.rho0, md.b_tait, p.p_min, fp)
         self._fcol = frow = pack_columns(fx, fv, frho, fp, f_order, self._fcol)
-        wet = np.ones(m, REAL)
-        if p.boundary == "mdbc":
+        interpolate = p.boundary == "mdbc" and ghosts
+        # the predictor's wet flags with its densities (sph.mdbc_corrector = false)
+        wet = s.bound_wet if p.boundary == "mdbc" and not ghosts else np.ones(m, REAL)
+        if interpolate:
             self._mdbc(s.bound.x, s.bound.ghost, frow, md.fluid_mass, g.origin, g.inv_cell, g.dims,
                                     f_start, md.h, md.a_d, p.rho0, p.mdbc_det_limit, gx, gy, gz, md.c0, True, brho, wet)
         s.bound_wet = wet

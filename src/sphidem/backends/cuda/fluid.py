@@ -118,9 +118,10 @@ class CudaFluid(FluidBackend):
                 buf.copy_to_device(live)
         return at_n
 
-    def forces(self, fx, fv, frho, brho):
+    def forces(self, fx, fv, frho, brho, ghosts=True):
         """One interaction on device arrays: returns device (acc, dρ/dt, boundary dρ/dt, visc);
-        with mDBC ``brho`` is overwritten by the ghost-node densities (as on the CPU)."""
+        with mDBC and ``ghosts`` ``brho`` is overwritten by the ghost-node densities (as on the
+        CPU); without, ``brho`` and the wet flags are used as they are."""
         md, d = self.model, self._d
         p, g = md.params, md.grid
         n = fx.shape[0]
@@ -137,7 +138,7 @@ class CudaFluid(FluidBackend):
         fcol = self._buf("fcol", (8, n))
         K.pack[bn, THREADS](fx, fv, frho, fp, f_order, fcol)
         wet = d["bound_wet"]
-        if p.boundary == "mdbc":
+        if p.boundary == "mdbc" and ghosts:
             K.mdbc_state[bm, THREADS](d["bx"], d["bghost"], fcol, md.fluid_mass, origin, g.inv_cell, dims, f_start,
                                       md.h, md.a_d, p.rho0, p.mdbc_det_limit, gx, gy, gz, md.c0, True, brho, wet)
         bp = self._buf("bp", m)
