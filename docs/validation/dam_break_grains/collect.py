@@ -46,8 +46,20 @@ def collect(study: Path) -> dict:
     return head
 
 
+def finished(sub: Path) -> bool:
+    """Both packs of a resolution ran to their end (a series still running keeps its others)."""
+    for shape in SHAPES:
+        f = sub / shape / "summary.json"
+        if not f.exists() or json.loads(f.read_text()).get("status") != "completed":
+            return False
+    return True
+
+
 study = Path(sys.argv[1])
 subs = sorted(study.glob("dp*mm"))
+for sub in [s for s in subs if not finished(s)]:
+    print(f"{sub}: not both packs completed yet, left out (its column comes from series.json if it has one)")
+subs = [s for s in subs if finished(s)]
 if subs:
     runs = {}
     for sub in subs:
