@@ -56,11 +56,11 @@ def finished(sub: Path) -> bool:
 
 
 study = Path(sys.argv[1])
-subs = sorted(study.glob("dp*mm"))
-for sub in [s for s in subs if not finished(s)]:
+found = sorted(study.glob("dp*mm"))
+subs = [s for s in found if finished(s)]
+for sub in sorted(set(found) - set(subs)):
     print(f"{sub}: not both packs completed yet, left out (its column comes from series.json if it has one)")
-subs = [s for s in subs if finished(s)]
-if subs:
+if found:
     runs = {}
     for sub in subs:
         print(sub.name, json.dumps(collect(sub)))

@@ -112,10 +112,10 @@ class CpuFluid(FluidBackend):
         fp = np.empty(n, REAL)
         self._pressure(frho, p.rho0, md.b_tait, p.p_min, fp)
         self._fcol = frow = pack_columns(fx, fv, frho, fp, f_order, self._fcol)
-        interpolate = p.boundary == "mdbc" and ghosts
-        # the predictor's wet flags with its densities (sph.mdbc_corrector = false)
-        wet = s.bound_wet if p.boundary == "mdbc" and not ghosts else np.ones(m, REAL)
-        if interpolate:
+        # without ghosts: the predictor's wet flags with its densities (sph.mdbc_corrector = false)
+        reuse = p.boundary == "mdbc" and not ghosts
+        wet = s.bound_wet if reuse else np.ones(m, REAL)
+        if p.boundary == "mdbc" and not reuse:
             self._mdbc(s.bound.x, s.bound.ghost, frow, md.fluid_mass, g.origin, g.inv_cell, g.dims,
                                     f_start, md.h, md.a_d, p.rho0, p.mdbc_det_limit, gx, gy, gz, md.c0, True, brho, wet)
         s.bound_wet = wet
