@@ -128,9 +128,11 @@ def test_the_device_cell_list_is_the_cpu_counting_sort():
 def _tiny_tank(backend, boundary, precision="float64"):
     """12 fluid particles in a 3 × 2 × 4 cm tank with two wall layers (h = dp: the fewest
     boundary particles, so that the simulator takes seconds), moving, one behind the floor.
-    ``boundary`` "mdbc, predictor only": mDBC with ``mdbc_corrector = False``."""
+    ``boundary`` "mdbc, predictor only": mDBC with ``mdbc_corrector = False``; "…, verlet": the
+    Verlet step."""
     p = replace(cases._params(0.01, {}), boundary=boundary.split(",")[0], hdp=1.0, precision=precision,
-                mdbc_corrector="predictor only" not in boundary)
+                mdbc_corrector="predictor only" not in boundary,
+                integrator="verlet" if "verlet" in boundary else "symplectic")
     size = np.array([0.03, 0.02, 0.04])
     fluid = cases.fill_block((0, 0, 0), (0.02, 0.02, 0.03), 0.01)
     walls = cases.tank_walls(size, 0.01, cases.wall_layers(0.01, 0.01))
@@ -141,8 +143,9 @@ def _tiny_tank(backend, boundary, precision="float64"):
                              backend=backend)
 
 
-@pytest.mark.parametrize("boundary", ["dbc", "mdbc", "mdbc, predictor only"])
+@pytest.mark.parametrize("boundary", ["dbc", "mdbc", "mdbc, predictor only", "dbc, verlet", "mdbc, verlet"])
 def test_steps_on_the_device_equal_the_cpu(boundary):
+    """Two steps (with Verlet an Euler step and a leapfrog one), the same on both backends."""
 
     a = _tiny_tank("cpu", boundary)
     b = _tiny_tank("cuda", boundary)
@@ -157,6 +160,9 @@ def test_steps_on_the_device_equal_the_cpu(boundary):
     np.testing.assert_allclose(b.state.fluid_v[fb], a.state.fluid_v[fa], rtol=0, atol=1e-12 * vmax)
     np.testing.assert_allclose(b.state.fluid_rho[fb], a.state.fluid_rho[fa], rtol=1e-13)
     np.testing.assert_allclose(b.state.bound_rho[bb], a.state.bound_rho[ba], rtol=1e-13)
+    np.testing.assert_allclose(b.state.fluid_v_prev[fb], a.state.fluid_v_prev[fa], rtol=0, atol=1e-12 * vmax)
+    np.testing.assert_allclose(b.state.fluid_rho_prev[fb], a.state.fluid_rho_prev[fa], rtol=1e-13)
+    np.testing.assert_allclose(b.state.bound_rho_prev[bb], a.state.bound_rho_prev[ba], rtol=1e-13)
     assert a.state.penetration["wall_corrections"] >= 1  # the particle behind the floor was put back
     for k, v in a.state.penetration.items():
         assert b.state.penetration[k] == pytest.approx(v, rel=1e-12, abs=1e-18), k
@@ -326,8 +332,8 @@ def test_a_run_on_the_device_writes_what_a_cpu_run_writes(tmp_path):
     case_file.write_text(TINY_CASE)
     summaries, probes = [], []
     for backend in ("cpu", "cuda"):
-        c, source, scene, run_dir = simulation.prepare(str(case_file), [f'run.backend="{backend}"'],
-                                                       out=str(tmp_path / backend))
+        c, source, scene, run_dir = simulation.prepare(
+            str(case_file), [f'run.backend="{backend}"', f'sph.integrator="{integrator}"'], out=str(tmp_path / backend))
         s = simulation.start(c, source, scene, run_dir)
         assert s["status"] == "completed", s
         summaries.append(s)
@@ -388,8 +394,8 @@ velocity = [-5.0, 0.0, -0.2]
 """
 
 
-@pytest.mark.parametrize("grains", [1, 2])
-def test_a_coupled_run_on_the_device_equals_the_cpu(tmp_path, grains):
+@pytest.mark.parametrize("grains, integrator", [(1, "symplectic"), (2, "symplectic"), (1, "verlet")])
+def test_a_coupled_run_on_the_device_equals_the_cpu(tmp_path, grains, integrator):
     # a sphere thrown at the water column (and a second one on it, pressed 0.3 mm into it), boundary
     # particles placed on the device, the fluid load and the impermeability correction reduced
     # there per grain, the DEM sub-steps on the device (200 nodes a sphere: the simulator runs
@@ -400,8 +406,8 @@ def test_a_coupled_run_on_the_device_equals_the_cpu(tmp_path, grains):
     case_file.write_text(GRAIN_CASE + (SECOND_GRAIN if grains == 2 else ""))
     runs = []
     for backend in ("cpu", "cuda"):
-        c, source, scene, run_dir = simulation.prepare(str(case_file), [f'run.backend="{backend}"'],
-                                                       out=str(tmp_path / backend))
+        c, source, scene, run_dir = simulation.prepare(
+            str(case_file), [f'run.backend="{backend}"', f'sph.integrator="{integrator}"'], out=str(tmp_path / backend))
         run = simulation.Run(c, source, scene, run_dir)
         s = run.run()
         assert s["status"] == "completed", s
@@ -531,8 +537,8 @@ def test_water_in_the_lens_under_a_cube_leaves_it_on_the_device_as_on_the_cpu(tm
                          rng.uniform(-delta, -1e-6, 12)])
     out = {}
     for backend in ("cpu", "cuda"):
-        c, source, scene, run_dir = simulation.prepare(str(case_file), [f'run.backend="{backend}"'],
-                                                       out=str(tmp_path / backend))
+        c, source, scene, run_dir = simulation.prepare(
+            str(case_file), [f'run.backend="{backend}"', f'sph.integrator="{integrator}"'], out=str(tmp_path / backend))
         run = simulation.Run(c, source, scene, run_dir)
         f, st = run.fluid, run.state
         st.v[0] = 0.0

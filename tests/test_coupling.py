@@ -26,6 +26,7 @@ blocks = [{{ min = [0.0, 0.0, 0.0], max = [{L}, {L}, {depth}] }}]
 boundary = "{boundary}"
 h_swl = {depth}
 wall_loads = {wall_loads}
+integrator = "{integrator}"
 [dem]
 kn = 1.0e4
 kt = 9.0e3
@@ -34,9 +35,9 @@ restitution = 0.3
 
 
 def prepared(tmp_path, grains, name="t", t_end=0.1, L=0.12, H=0.14, depth=0.1, dp=0.01, boundary="dbc",
-             wall_loads=False):
+             wall_loads=False, integrator="symplectic"):
     text = TANK.format(name=name, t_end=t_end, L=L, H=H, depth=depth, dp=dp, boundary=boundary,
-                       wall_loads=str(wall_loads).lower()) + grains
+                       wall_loads=str(wall_loads).lower(), integrator=integrator) + grains
     path = tmp_path / f"{name}.toml"
     path.write_text(text)
     return simulation.prepare(str(path), out=str(tmp_path / f"run-{name}"))
@@ -211,8 +212,9 @@ def test_held_grain_feels_archimedes_and_its_weight_rests_on_the_contact(tmp_pat
 
 
 @pytest.mark.slow
+@pytest.mark.parametrize("integrator", ["symplectic", "verlet"])
 @pytest.mark.parametrize("boundary", ["dbc"])  # mDBC: the floating-box case of tests/test_validate.py
-def test_floating_box_draft(tmp_path, boundary):
+def test_floating_box_draft(tmp_path, boundary, integrator):
     """A flat box (100 × 100 × 50 mm, stable upright) of density 600 floats at draft
     d = (ρs/ρf)·h = 30 mm: within 5 % of d. The level it is measured from is the one the water's
     pressure sees: L = z + P/(ρ0 g) averaged over the fluid ≥ 20 mm off the box between 20 and
@@ -220,7 +222,7 @@ def test_floating_box_draft(tmp_path, boundary):
     Released 1 mm above its equilibrium, where its faces lie on the fluid lattice's half-planes."""
     h = 0.05
     run = coupled(tmp_path, box((0.1, 0.1, h), 600.0, (0.1, 0.1, 0.076)), name=f"float-{boundary}", t_end=0.6,
-                  L=0.2, H=0.16, depth=0.08, dp=0.01, boundary=boundary)
+                  L=0.2, H=0.16, depth=0.08, dp=0.01, boundary=boundary, integrator=integrator)
     zs, levels = [], []
     f = run.fluid
     while f.state.t < 0.6:
@@ -234,18 +236,23 @@ def test_floating_box_draft(tmp_path, boundary):
     assert draft == pytest.approx(0.6 * h, rel=0.05), f"draft {draft * 1000:.2f} mm, level {np.mean(levels) * 1000:.2f} mm"
 
 
-def test_coupled_restart_is_bitwise(tmp_path):
+@pytest.mark.parametrize("integrator", ["symplectic", "verlet"])
+def test_coupled_restart_is_bitwise(tmp_path, integrator):
+    """Stopped after 40 steps and resumed, a run ends bitwise where one run straight through does
+    (with Verlet: its n − 1 arrays are in the checkpoint, and the Euler steps fall on the same
+    step numbers)."""
     from sphidem.run import checkpoint
 
     d1 = tmp_path / "run-straight"
-    simulation.start(*prepared(tmp_path, sphere(2000.0, 0.07), name="straight", t_end=0.02))
-    out = simulation.start(*prepared(tmp_path, sphere(2000.0, 0.07), name="split", t_end=0.02), max_steps=40)
+    kw = dict(t_end=0.02, integrator=integrator)
+    simulation.start(*prepared(tmp_path, sphere(2000.0, 0.07), name="straight", **kw))
+    out = simulation.start(*prepared(tmp_path, sphere(2000.0, 0.07), name="split", **kw), max_steps=41)
     assert out["status"] == "interrupted"
     d2 = tmp_path / "run-split"
     assert simulation.resume(d2)["status"] == "completed"
     a_state, a = checkpoint.load(d1)
     b_state, b = checkpoint.load(d2)
-    assert a["f_n_steps"] > 40
+    assert a["f_n_steps"] > 80  # past an Euler step of the resumed part
     for k in a:
         if k.startswith("f_") or k.startswith("fb_"):
             assert np.array_equal(a[k], b[k]), k

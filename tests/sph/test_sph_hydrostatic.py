@@ -21,9 +21,12 @@ _CACHE = {}
 
 
 # "mdbc, predictor only": the ghost densities interpolated once a step (sph.mdbc_corrector =
-# false, DualSPHysics' default); still water must not tell the difference
+# false, DualSPHysics' default); "… verlet": the one-interaction step (sph.integrator); still
+# water must not tell the difference
 VARIANTS = {"dbc": dict(boundary="dbc"), "mdbc": dict(boundary="mdbc"),
-            "mdbc, predictor only": dict(boundary="mdbc", mdbc_corrector=False)}
+            "mdbc, predictor only": dict(boundary="mdbc", mdbc_corrector=False),
+            "dbc, verlet": dict(boundary="dbc", integrator="verlet"),
+            "mdbc, verlet": dict(boundary="mdbc", integrator="verlet")}
 
 
 def _settle(boundary):
@@ -57,7 +60,7 @@ def settled(request):
 # whose ghost node lies above the free surface (side walls above the water) kept pushing the
 # surface particles down (and the Shepard fallback there gave them the density of the water
 # below); they are now dry and exert no pressure (see sphidem.sph.boundary).
-TOLERANCE = {"dbc": 0.02, "mdbc": 0.02, "mdbc, predictor only": 0.02}
+TOLERANCE = dict.fromkeys(VARIANTS, 0.02)
 
 
 def test_mid_depth_pressure_is_hydrostatic(settled):

@@ -24,12 +24,12 @@ def _reference():
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("boundary", ["dbc"])
-def test_surge_front_follows_martin_moyce(one_thread, boundary):
+@pytest.mark.parametrize("boundary, integrator", [("dbc", "symplectic"), ("dbc", "verlet")])
+def test_surge_front_follows_martin_moyce(one_thread, boundary, integrator):
     t_ref, z_ref = _reference()
     sel = t_ref <= 2.5
     dp = A / 12
-    case = surge_case(dp, a=A, boundary=boundary)
+    case = surge_case(dp, a=A, boundary=boundary, integrator=integrator)
     s = case.system
     scale = np.sqrt(2 * G / A)
     times, fronts = [0.0], [surge_front(s) / A]

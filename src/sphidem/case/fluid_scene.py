@@ -40,7 +40,8 @@ def fluid_parameters(case) -> FluidParameters:
                            parallel=case.run.parallel, mdbc_dry=s.mdbc_dry,
                            p_min=-math.inf if s.min_pressure is None else s.min_pressure, wall_loads=s.wall_loads,
                            impermeable=s.impermeable, precision=case.run.precision,
-                           mdbc_corrector=s.mdbc_corrector)
+                           mdbc_corrector=s.mdbc_corrector, integrator=s.integrator,
+                           verlet_steps=s.verlet_steps)
 
 
 def build_fluid(case, source, model=None, state=None) -> FluidSystem:

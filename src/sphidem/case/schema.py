@@ -225,6 +225,11 @@ class SphSection(Section):
         True, description="mDBC: interpolate the wall particles' densities again for the corrector's forces (at "
         "n + ½); false: the corrector uses the predictor's, at n, as DualSPHysics does by default "
         "(MdbcCorrector = 0), which halves mDBC's cost")
+    integrator: Literal["symplectic", "verlet"] = Field(
+        "symplectic", description="time integration (DualSPHysics' StepAlgorithm): \"symplectic\", a predictor "
+        "and a corrector, two interactions a step; \"verlet\", one interaction a step with an Euler step every "
+        "verlet_steps (about half the cost a step at the same CFL time step); see sphidem.sph.integrator")
+    verlet_steps: int = Field(40, ge=1, description="Verlet: an Euler step every this many steps (VerletSteps)")
     ghost_in_solid: Literal["mirror", "particle"] = Field(
         "mirror", description="mDBC with grains: where a boundary particle whose ghost node lies inside another "
         "solid (a grain, or the tank walls for a grain's particle) interpolates its density: at the ghost "

@@ -11,6 +11,10 @@ Per SPH step of length dt (symplectic, like DualSPHysics floating bodies):
 5. fluid particles found inside a grain at n+1 go back onto its surface and lose their inward
    velocity, the grain taking the momentum they lose (:mod:`sphidem.sph.impermeability`).
 
+With ``sph.integrator = "verlet"`` (one interaction a step, as DualSPHysics' floating bodies
+under Verlet): forces at n → fluid load F_n, T_n; the grains advance dt from n with it; the fluid
+takes its Verlet update; then step 5.
+
 Buoyancy is not added: it comes out of the pressure on the boundary particles. Boundary
 particles of two grains do not interact (the SPH passes gather over fluid neighbours only);
 grains touch only through the DEM.
@@ -123,11 +127,27 @@ class CoupledSystem:
         self.dem.advance(self.state, dt / n_sub, n_sub, self.load_force, self.load_torque)
 
     def step(self) -> float:
-        """One coupled step (the module's steps 1-5); returns dt (s)."""
+        """One coupled step (the module's steps 1-5, or its Verlet step); returns dt (s)."""
         f = self.fluid
         f.begin_step()
         self.place_particles()  # the grains at n (as left by the last step, or set since)
-        dt = f.predictor()
+        if f.verlet:
+            forces, dt = f.verlet_forces()
+            self.load_force, self.load_torque = self.fluid_loads()
+            self.advance_grains(dt)
+            f.verlet_update(forces, dt)
+        else:
+            dt = f.predictor()
+            self._symplectic(dt)
+        f.end_step(dt)
+        if f.params.impermeable:
+            self.impermeable_solids()  # 5
+        self.place_particles()
+        return dt
+
+    def _symplectic(self, dt) -> None:
+        """Steps 1-4 after the predictor's forces (dt from them)."""
+        f = self.fluid
         self.load_force, self.load_torque = self.fluid_loads()  # 1: forces at n
         at_n = self.state.copy()
         self.advance_grains(0.5 * dt)  # 2: grains to n + ½
@@ -136,11 +156,6 @@ class CoupledSystem:
         self.load_force, self.load_torque = self.fluid_loads()  # 3: forces at n + ½
         self.state.restore(at_n)
         self.advance_grains(dt)  # 4: grains from n to n + 1
-        f.end_step(dt)
-        if f.params.impermeable:
-            self.impermeable_solids()  # 5
-        self.place_particles()
-        return dt
 
     def impermeable_solids(self) -> bool:
         """Fluid particles inside a grain (φ > 0) or behind a tank wall back onto the surface, their

@@ -72,7 +72,8 @@ def restore_fluid(fluid, extra: dict) -> None:
     from ..sph.boundary import BoundaryParticles
     from ..sph.state import EXCLUSION_REASONS, FluidState
 
-    arrays = {k: np.ascontiguousarray(extra[f"f_{k}"]) for k in FluidState.ARRAYS}
+    # checkpoints written before the Verlet integration have no n − 1 arrays: copies of n
+    arrays = {k: np.ascontiguousarray(extra[f"f_{k}"]) for k in FluidState.ARRAYS if f"f_{k}" in extra}
     bound = BoundaryParticles(*(np.ascontiguousarray(extra[f"fb_{k}"]) for k in BOUND_FIELDS))
     st = FluidState(**arrays, bound=bound, bound_wet=np.ones(len(bound)), t=float(extra["f_t"]),
                     n_steps=int(extra["f_n_steps"]), n_excluded=int(extra.get("f_n_excluded", 0)))

@@ -126,6 +126,9 @@ def _return_lone_droplets(fluid, flagged, rho_lo, where) -> np.ndarray:
         rho = rho.copy()
         rho[alone] = fluid.params.rho0
         st.fluid_rho = rho  # an assignment: on a device backend it is sent back
+        rho_prev = st.fluid_rho_prev.copy()
+        rho_prev[alone] = fluid.params.rho0  # and ρ^{n−1}, which the Verlet step starts from
+        st.fluid_rho_prev = rho_prev
         st.droplets += int(alone.size)
     return mask
 

@@ -18,10 +18,10 @@ from . import impermeability as imp
 from .boundary import BoundaryParticles
 from .neighbours import build_cell_list, neighbour_pairs
 
-FLUID_ARRAYS = ("fluid_x", "fluid_v", "fluid_rho", "fluid_acc", "fluid_id")
+FLUID_ARRAYS = ("fluid_x", "fluid_v", "fluid_rho", "fluid_acc", "fluid_id", "fluid_v_prev", "fluid_rho_prev")
 """The per-fluid-particle arrays, re-ordered together."""
 
-BOUND_ARRAYS = ("bound_rho", "bound_acc", "bound_wet", "bound_id")
+BOUND_ARRAYS = ("bound_rho", "bound_acc", "bound_wet", "bound_id", "bound_rho_prev")
 """The per-boundary-particle arrays beside ``bound`` (its x, v, normal, ghost, body)."""
 
 EXCLUSION_REASONS = ("top", "wall", "density")
@@ -40,7 +40,9 @@ class FluidState:
     set by the run's guard); droplets: particles the guard found alone under the density limit and
     returned to ρ0 (``run.lone_droplets``); penetration: the impermeability corrections so far
     (:data:`sphidem.sph.impermeability.COUNTERS`); dt_first: the first time step (s), the scale of
-    the collapse test.
+    the collapse test; fluid_v_prev (N,3), fluid_rho_prev (N,), bound_rho_prev (M,): v, ρ and
+    ρ_b one step back, the n − 1 of ``sph.integrator = "verlet"`` (copies of v, ρ, ρ_b when not
+    given; carried along, unused, by the symplectic step).
     """
 
     fluid_x: np.ndarray
@@ -61,10 +63,21 @@ class FluidState:
     droplets: int = 0
     penetration: dict = field(default_factory=imp.new_counters)
     dt_first: float | None = None
+    fluid_v_prev: np.ndarray | None = None
+    fluid_rho_prev: np.ndarray | None = None
+    bound_rho_prev: np.ndarray | None = None
 
-    ARRAYS = FLUID_ARRAYS + ("bound_rho", "bound_acc", "bound_id")
+    ARRAYS = FLUID_ARRAYS + ("bound_rho", "bound_acc", "bound_id", "bound_rho_prev")
     """What a checkpoint keeps of the arrays (with ``bound``'s fields; the wet flags are made
     anew by each force evaluation)."""
+
+    def __post_init__(self):
+        if self.fluid_v_prev is None:
+            self.fluid_v_prev = self.fluid_v.copy()
+        if self.fluid_rho_prev is None:
+            self.fluid_rho_prev = self.fluid_rho.copy()
+        if self.bound_rho_prev is None:
+            self.bound_rho_prev = self.bound_rho.copy()
 
     @classmethod
     def initial(cls, model, fluid_x, bound, fluid_v=None, fluid_rho=None, bound_rho=None) -> "FluidState":
@@ -87,6 +100,7 @@ class FluidState:
             state.bound_rho = initial_bound_rho(model, x, bound.x)
         else:
             state.bound_rho = np.ascontiguousarray(bound_rho, REAL)
+        state.bound_rho_prev = state.bound_rho.copy()
         state.sort_boundary(model.grid)
         return state
 
@@ -105,6 +119,7 @@ class FluidState:
         self.bound = BoundaryParticles(*(np.ascontiguousarray(getattr(b, f)[order])
                                          for f in ("x", "v", "normal", "ghost", "body")))
         self.bound_rho = np.ascontiguousarray(self.bound_rho[order])
+        self.bound_rho_prev = np.ascontiguousarray(self.bound_rho_prev[order])
         self.bound_acc = np.ascontiguousarray(self.bound_acc[order])
         self.bound_wet = np.ascontiguousarray(self.bound_wet[order])
         self.bound_id = np.ascontiguousarray(self.bound_id[order])
@@ -115,6 +130,7 @@ class FluidState:
         k = len(particles)
         self.bound = BoundaryParticles.concatenate([self.bound, particles])
         self.bound_rho = np.concatenate([self.bound_rho, np.asarray(rho, REAL)])
+        self.bound_rho_prev = np.concatenate([self.bound_rho_prev, np.asarray(rho, REAL)])
         self.bound_acc = np.concatenate([self.bound_acc, np.zeros((k, 3), REAL)])
         self.bound_wet = np.concatenate([self.bound_wet, np.ones(k, REAL)])
         self.bound_id = np.concatenate([self.bound_id, start + np.arange(k, dtype=INDEX)])

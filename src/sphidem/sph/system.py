@@ -1,11 +1,11 @@
-"""The fluid solver: parameters, the symplectic step, the run loop.
+"""The fluid solver: parameters, the step (symplectic or Verlet), the run loop.
 
 :class:`FluidParameters` is the plain configuration (a dataclass: the TOML schema maps onto
 it). The constants derived from it are a :class:`~sphidem.sph.model.FluidModel`, the particle
 arrays a :class:`~sphidem.sph.state.FluidState`, and a backend (:mod:`sphidem.backends`) owns
 where the arrays live and the compiled loops (one interaction: cell lists, mDBC densities, fluid
 pass, boundary pass; the updates). :class:`FluidSystem` is the solver, written once against the
-backend's operations: :meth:`FluidSystem.step` (symplectic, see :mod:`sphidem.sph.integrator`)
+backend's operations: :meth:`FluidSystem.step` (symplectic or Verlet, see :mod:`sphidem.sph.integrator`)
 and :meth:`FluidSystem.run`, a small loop with per-step callbacks, with the NaN and time-step
 guards.
 """
@@ -23,6 +23,7 @@ from .model import FluidModel
 from .state import FluidState
 
 BOUNDARY_CHOICES = ("dbc", "mdbc")
+INTEGRATORS = ("symplectic", "verlet")
 
 
 class FluidInstabilityError(RuntimeError):
@@ -56,7 +57,10 @@ class FluidParameters:
     precision: "float64" or "mixed", float32 pair arithmetic in the fluid and boundary passes
     (:data:`sphidem.precision.PRECISIONS`; mDBC's 4×4 solve stays float64); mdbc_corrector: the
     mDBC densities interpolated again for the corrector's forces, at n + ½ [MdbcCorrector]; off,
-    the corrector uses the predictor's (at n), DualSPHysics' default, which halves mDBC's cost.
+    the corrector uses the predictor's (at n), DualSPHysics' default, which halves mDBC's cost;
+    integrator: "symplectic" (two interactions a step) or "verlet" (one) [StepAlgorithm];
+    verlet_steps: the Verlet scheme's Euler step every this many steps [VerletSteps] (see
+    :mod:`sphidem.sph.integrator`).
     """
 
     dp: float
@@ -80,6 +84,8 @@ class FluidParameters:
     impermeable: bool = True
     precision: str = "float64"
     mdbc_corrector: bool = True
+    integrator: str = "symplectic"
+    verlet_steps: int = 40
 
     def validate(self, source="FluidParameters"):
         """Raise :class:`~sphidem.errors.InputError` on a value the solver cannot use."""
@@ -103,6 +109,10 @@ class FluidParameters:
             raise InputError(source, f"must be ≤ 1, got {self.cfl}", field="cfl")
         if int(self.resort_every) < 1:
             raise InputError(source, "must be ≥ 1", field="resort_every")
+        if self.integrator not in INTEGRATORS:
+            raise InputError(source, f"must be one of {INTEGRATORS}, got {self.integrator!r}", field="integrator")
+        if not (isinstance(self.verlet_steps, int) and self.verlet_steps >= 1):
+            raise InputError(source, f"must be a whole number ≥ 1, got {self.verlet_steps!r}", field="verlet_steps")
         if self.precision not in PRECISIONS:
             raise InputError(source, f"must be one of {PRECISIONS}, got {self.precision!r}", field="precision")
 
@@ -110,10 +120,11 @@ class FluidParameters:
 class FluidSystem:
     """The fluid solver: a :class:`~sphidem.sph.model.FluidModel` (constants), a backend that owns the
     :class:`~sphidem.sph.state.FluidState` and the compiled loops (:mod:`sphidem.backends`), and
-    the symplectic step written once against the backend's operations.
+    the step written once against the backend's operations.
 
-    A step is :meth:`begin_step`, :meth:`predictor`, :meth:`corrector` and :meth:`end_step`
-    (:meth:`step` calls them in turn); a coupling calls them itself, moving the bodies' boundary
+    A symplectic step is :meth:`begin_step`, :meth:`predictor`, :meth:`corrector` and
+    :meth:`end_step`, a Verlet step :meth:`begin_step`, :meth:`verlet_forces`,
+    :meth:`verlet_update` and :meth:`end_step` (:meth:`step` calls them in turn); a coupling calls them itself, moving the bodies' boundary
     particles in between (through the backend) and saying so with :meth:`boundary_moved`.
     :meth:`run` is a small loop with per-step callbacks. Host code reads the arrays from
     :attr:`state` (on CUDA a copy, refreshed once per change); it may assign a whole fluid or
@@ -174,23 +185,33 @@ class FluidSystem:
         self.backend.boundary_moved()
 
     # ---------------------------------------------------------------- the step
+    @property
+    def verlet(self) -> bool:
+        """The step is the Verlet scheme's (``sph.integrator = "verlet"``)."""
+        return self.params.integrator == "verlet"
+
     def step(self):
-        """One symplectic step; returns dt (s)."""
+        """One step of ``sph.integrator``; returns dt (s)."""
         self.begin_step()
         if self.backend.has_bodies:
             self.boundary_moved()  # bodies may have been moved between steps
-        dt = self.predictor()
-        self.corrector(dt)
+        if self.verlet:
+            forces, dt = self.verlet_forces()
+            self.verlet_update(forces, dt)
+        else:
+            dt = self.predictor()
+            self.corrector(dt)
         self.end_step(dt)
         return dt
 
-    # the symplectic step in its four parts (sphidem.sph.integrator: equations and updates)
+    # the step in its parts (sphidem.sph.integrator: equations and updates)
     def begin_step(self):
-        """Re-sort the fluid when due and keep the state at n (r^n, v^n, ρ^n, ρ_b^n)."""
+        """Re-sort the fluid when due and, for the symplectic step, keep the state at n (r^n, v^n,
+        ρ^n, ρ_b^n)."""
         if self.state.n_steps % int(self.params.resort_every) == 0:
             self.backend.resort()
         self._t_step = time.perf_counter()
-        self._at_n = self.backend.at_n()
+        self._at_n = None if self.verlet else self.backend.at_n()
 
     def predictor(self):
         """Forces at n, the time step from them, and the state to n + ½; returns dt (s)."""
@@ -208,6 +229,20 @@ class FluidSystem:
         b = self.backend
         acc, drho, bdrho, visc = b.forces(*b.current(), ghosts=self.params.mdbc_corrector)
         b.corrector_update(self._at_n, acc, drho, bdrho, dt)
+
+    def verlet_forces(self):
+        """Verlet: the forces at n and the time step from them; returns ((acc, dρ/dt, dρ_b/dt), dt)."""
+        b = self.backend
+        acc, drho, bdrho, visc = b.forces(*b.current())
+        dt = b.time_step(acc, b.current()[1], visc)
+        self.check_time_step(dt)
+        return (acc, drho, bdrho), dt
+
+    def verlet_update(self, forces, dt):
+        """Verlet: the state to n + 1 from the forces at n; the Euler form on the first step and
+        every ``verlet_steps``-th (counted by ``n_steps``, so a resumed run takes the same steps)."""
+        euler = self.state.n_steps % int(self.params.verlet_steps) == 0
+        self.backend.verlet_update(*forces, dt, euler)
 
     def end_step(self, dt):
         """The tank's planes, the clock, and the NaN guard."""

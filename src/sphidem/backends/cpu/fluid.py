@@ -7,7 +7,8 @@ compiled loops over them; :class:`~sphidem.sph.system.FluidSystem` (the solver) 
 - the state: ``state`` (host view), ``load``, ``n_fluid``, ``n_bound``, ``resort``, ``exclude``,
   ``add_boundary``, ``boundary_moved``, ``boundary_changed``;
 - the step: ``at_n`` (copies of r, v, ρ, ρ_b), ``current``, ``forces``, ``time_step``,
-  ``predictor_update``, ``corrector_update``, ``tank_planes``, ``all_finite``;
+  ``predictor_update``, ``corrector_update`` (symplectic), ``verlet_update`` (Verlet),
+  ``tank_planes``, ``all_finite``;
 - the run's guards and the coupling: ``outliers``, ``pressure``, ``body_loads``, ``place_grains``,
   ``solid_surfaces``.
 
@@ -160,6 +161,24 @@ class CpuFluid(FluidBackend):
                   md.dbc, brho_n, bdrho, md.params.rho0, s.bound_rho)
         s.fluid_acc = acc
 
+    def verlet_update(self, acc, drho, bdrho, dt, euler) -> None:
+        """The state to n + 1 from the state at n, its n − 1 and the forces at n (kept as
+        ``fluid_acc``); the Euler form when ``euler``."""
+        s, md = self.state, self.model
+        self._run(integrator.verlet_update, s.fluid_v_prev, s.fluid_rho_prev, acc, drho, dt, bool(euler), s.fluid_x,
+                  s.fluid_v, s.fluid_rho, md.dbc, s.bound_rho_prev, bdrho, md.params.rho0, s.bound_rho)
+        s.fluid_acc = acc
+
+    def _velocity_before(self):
+        """With the Verlet step, a copy of v before a correction (see :meth:`_keep_velocity_change`)."""
+        return self.state.fluid_v.copy() if self.model.params.integrator == "verlet" else None
+
+    def _keep_velocity_change(self, v_before) -> None:
+        """The velocity changes made since ``v_before`` given to v^{n−1} too (Verlet)."""
+        if v_before is not None:
+            s = self.state
+            self._run(integrator.velocity_change, v_before, s.fluid_v, s.fluid_v_prev)
+
     def tank_planes(self) -> bool:
         """Fluid particles behind the tank's planes back onto them, their inward velocity removed
         (:func:`sphidem.sph.impermeability.tank_planes`), tallied in the state's ``penetration``;
@@ -169,8 +188,10 @@ class CpuFluid(FluidBackend):
         if self._plane_buf is None or self._plane_buf[0].shape[0] != n:
             self._plane_buf = (np.empty(n, REAL), np.empty((n, 3), REAL))
         depth, dv = self._plane_buf
+        v_before = self._velocity_before()
         self._run(imp.tank_planes, s.fluid_x, s.fluid_v, md.tank_box, bool(md.open_top),
                   imp.MARGIN * md.params.dp, depth, dv)
+        self._keep_velocity_change(v_before)
         return imp.tally(s.penetration, "wall", depth, dv, md.fluid_mass, s.fluid_rho)
 
     def all_finite(self) -> bool:
@@ -217,10 +238,12 @@ class CpuFluid(FluidBackend):
         depth, who, dv, wall_depth, wall_dv, slide = buf
         m = dem_model
         dp = md.params.dp
+        v_before = self._velocity_before()
         self._run(imp.solid_surfaces, s.fluid_x, s.fluid_v, gx, gv, gw, rot, m.grain_shape, m.grain_radius,
                   m.phi_flat, m.phi_start, m.phi_dims, m.phi_origin, m.phi_inv_h, bins.lo, bins.cell, bins.dims,
                   bins.start, bins.order, md.tank_size is not None, md.tank_box, bool(md.open_top), imp.MARGIN * dp,
                   dp, depth, who, dv, wall_depth, wall_dv, slide)
+        self._keep_velocity_change(v_before)
         walls = imp.tally(s.penetration, "wall", wall_depth, wall_dv, md.fluid_mass, s.fluid_rho)
         imp.tally_slides(s.penetration, slide)
         hit = who >= 0

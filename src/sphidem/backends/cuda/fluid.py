@@ -2,7 +2,7 @@
 
 It has the operations of :class:`~sphidem.backends.cpu.fluid.CpuFluid` (the module text there
 lists them), with kernels of :mod:`.kernels` for each: cell lists, mDBC, the fluid and boundary
-passes, the DBC walls' rate, the time step's maxima, the symplectic updates, the tank's planes
+passes, the DBC walls' rate, the time step's maxima, the symplectic and Verlet updates, the tank's planes
 and the grains' impermeability, the NaN guard, the grains' boundary particles and the fluid load
 per grain. Per step only a few scalars come back (the time step's three maxima, the guard's
 count, the corrections' count). The state is a :class:`~.state.DeviceFluidState` (host copies
@@ -93,15 +93,17 @@ class CudaFluid(FluidBackend):
         if n == 0:
             return
         _, order = build_cell_list(d["fluid_x"], self.model.grid, self._d_origin, self._d_dims)
-        for name in ("fluid_x", "fluid_v", "fluid_acc"):
+        rows = ("fluid_x", "fluid_v", "fluid_acc", "fluid_v_prev")
+        for name in rows:
             out = cuda.device_array((n, 3), REAL)
             K.gather_rows[blocks(n), THREADS](d[name], order, out)
             d[name] = out
-        for name, dtype in (("fluid_rho", REAL), ("fluid_id", INDEX)):
+        columns = (("fluid_rho", REAL), ("fluid_id", INDEX), ("fluid_rho_prev", REAL))
+        for name, dtype in columns:
             out = cuda.device_array(n, dtype)
             K.gather[blocks(n), THREADS](d[name], order, out)
             d[name] = out
-        self.state.mark_stale("fluid_x", "fluid_v", "fluid_acc", "fluid_rho", "fluid_id")
+        self.state.mark_stale(*rows, *(name for name, _ in columns))
 
     # ------------------------------------------------------------------ the step
     def current(self):
@@ -202,14 +204,42 @@ class CudaFluid(FluidBackend):
         d["fluid_acc"].copy_to_device(acc)
         self.state.mark_stale()
 
+    def verlet_update(self, acc, drho, bdrho, dt, euler) -> None:
+        """The Verlet step to n + 1 on the device; ``acc`` kept as ``fluid_acc``."""
+        d, md = self._d, self.model
+        K.verlet[blocks(self.n_fluid), THREADS](d["fluid_v_prev"], d["fluid_rho_prev"], acc, drho, dt, bool(euler),
+                                                d["fluid_x"], d["fluid_v"], d["fluid_rho"])
+        if md.dbc and self.n_bound:
+            K.wall_verlet[blocks(self.n_bound), THREADS](d["bound_rho_prev"], bdrho, dt, bool(euler), md.params.rho0,
+                                                         d["bound_rho"])
+        d["fluid_acc"].copy_to_device(acc)
+        self.state.mark_stale()
+
+    def _velocity_before(self):
+        """With the Verlet step, a device copy of v before a correction."""
+        if self.model.params.integrator != "verlet" or self.n_fluid == 0:
+            return None
+        buf = self._buf("v_before", (self.n_fluid, 3))
+        buf.copy_to_device(self._d["fluid_v"])
+        return buf
+
+    def _keep_velocity_change(self, v_before) -> None:
+        """The velocity changes made since ``v_before`` given to v^{n−1} too (Verlet)."""
+        if v_before is not None:
+            d = self._d
+            K.velocity_change[blocks(self.n_fluid), THREADS](v_before, d["fluid_v"], d["fluid_v_prev"])
+            self.state.mark_stale("fluid_v_prev")
+
     def tank_planes(self) -> bool:
         """The tank's planes on the device (:func:`sphidem.sph.impermeability.tank_planes`), with the
         corrections added to ``penetration`` as on the CPU."""
         d, md = self._d, self.model
         n = self.n_fluid
         depth, dv = self._buf("imp_depth", n), self._buf("imp_dv", (n, 3))
+        v_before = self._velocity_before()
         K.tank_planes[blocks(n), THREADS](d["fluid_x"], d["fluid_v"], self._d_size, bool(md.open_top),
                                           imp.MARGIN * md.params.dp, depth, dv)
+        self._keep_velocity_change(v_before)
         self.state.mark_stale("fluid_x", "fluid_v")
         return self._tally_walls(depth, dv)
 
@@ -314,10 +344,12 @@ class CudaFluid(FluidBackend):
         d_gx, d_rot, d_gv, d_gw = self._poses(gx, rot, gv, gw)
         up = [cuda.to_device(np.ascontiguousarray(a)) for a in (bins.lo, bins.dims, bins.start, bins.order)]
         dp = md.params.dp
+        v_before = self._velocity_before()
         K.solid_surfaces[blocks(n), THREADS](d["fluid_x"], d["fluid_v"], d_gx, d_gv, d_gw, d_rot, *sh, up[0],
                                              float(bins.cell), up[1], up[2], up[3], md.tank_size is not None,
                                              self._d_size, bool(md.open_top), imp.MARGIN * dp, dp, depth, who, dv,
                                              wall_depth, wall_dv, slide)
+        self._keep_velocity_change(v_before)
         self.state.mark_stale("fluid_x", "fluid_v")
         walls = self._tally_walls(wall_depth, wall_dv)
         self._tally_slides(slide)

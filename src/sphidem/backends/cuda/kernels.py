@@ -27,6 +27,9 @@ _predictor_body = gpu(integrator.predictor_body)
 _corrector_body = gpu(integrator.corrector_body)
 _wall_predictor_body = gpu(integrator.wall_predictor_body)
 _wall_corrector_body = gpu(integrator.wall_corrector_body)
+_verlet_body = gpu(integrator.verlet_body)
+_wall_verlet_body = gpu(integrator.wall_verlet_body)
+_velocity_change_body = gpu(integrator.velocity_change_body)
 _tank_plane_body = gpu(impermeability.tank_plane_body)
 _outlier_body = gpu(guards.outlier_body)
 _place_body = gpu(grain_particles.place_body)
@@ -122,6 +125,27 @@ def wall_corrector(brho_n, bdrho, dt, rho0, brho):
     b = cuda.grid(1)
     if b < brho.shape[0]:
         _wall_corrector_body(b, brho_n, bdrho, dt, rho0, brho)
+
+
+@cuda.jit
+def verlet(v_prev, rho_prev, acc, drho, dt, euler, x, v, rho):
+    i = cuda.grid(1)
+    if i < x.shape[0]:
+        _verlet_body(i, v_prev, rho_prev, acc, drho, dt, euler, x, v, rho)
+
+
+@cuda.jit
+def wall_verlet(brho_prev, bdrho, dt, euler, rho0, brho):
+    b = cuda.grid(1)
+    if b < brho.shape[0]:
+        _wall_verlet_body(b, brho_prev, bdrho, dt, euler, rho0, brho)
+
+
+@cuda.jit
+def velocity_change(v_before, v, v_prev):
+    i = cuda.grid(1)
+    if i < v.shape[0]:
+        _velocity_change_body(i, v_before, v, v_prev)
 
 
 @cuda.jit

@@ -17,7 +17,7 @@ from numba import cuda
 from ...precision import INDEX, REAL
 from ...sph.state import FLUID_ARRAYS, FluidState
 
-STATE = FLUID_ARRAYS + ("bound_rho", "bound_acc", "bound_wet")
+STATE = FLUID_ARRAYS + ("bound_rho", "bound_acc", "bound_wet", "bound_rho_prev")
 """The FluidState arrays held on the device (with the boundary particles' x, v, normal, ghost, body;
 ``bound_id`` stays on the host: no kernel reads it)."""
 
@@ -58,6 +58,9 @@ class DeviceFluidState(FluidState):
     fluid_rho = _OnDevice()
     fluid_acc = _OnDevice()
     fluid_id = _OnDevice()
+    fluid_v_prev = _OnDevice()
+    fluid_rho_prev = _OnDevice()
+    bound_rho_prev = _OnDevice()
     bound_rho = _OnDevice()
     bound_acc = _OnDevice()
     bound_wet = _OnDevice()
