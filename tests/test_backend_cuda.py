@@ -332,8 +332,8 @@ def test_a_run_on_the_device_writes_what_a_cpu_run_writes(tmp_path):
     case_file.write_text(TINY_CASE)
     summaries, probes = [], []
     for backend in ("cpu", "cuda"):
-        c, source, scene, run_dir = simulation.prepare(
-            str(case_file), [f'run.backend="{backend}"', f'sph.integrator="{integrator}"'], out=str(tmp_path / backend))
+        c, source, scene, run_dir = simulation.prepare(str(case_file), [f'run.backend="{backend}"'],
+                                                       out=str(tmp_path / backend))
         s = simulation.start(c, source, scene, run_dir)
         assert s["status"] == "completed", s
         summaries.append(s)
@@ -537,8 +537,8 @@ def test_water_in_the_lens_under_a_cube_leaves_it_on_the_device_as_on_the_cpu(tm
                          rng.uniform(-delta, -1e-6, 12)])
     out = {}
     for backend in ("cpu", "cuda"):
-        c, source, scene, run_dir = simulation.prepare(
-            str(case_file), [f'run.backend="{backend}"', f'sph.integrator="{integrator}"'], out=str(tmp_path / backend))
+        c, source, scene, run_dir = simulation.prepare(str(case_file), [f'run.backend="{backend}"'],
+                                                       out=str(tmp_path / backend))
         run = simulation.Run(c, source, scene, run_dir)
         f, st = run.fluid, run.state
         st.v[0] = 0.0

@@ -26,7 +26,6 @@ blocks = [{{ min = [0.0, 0.0, 0.0], max = [{L}, {L}, {depth}] }}]
 boundary = "{boundary}"
 h_swl = {depth}
 wall_loads = {wall_loads}
-integrator = "{integrator}"
 [dem]
 kn = 1.0e4
 kt = 9.0e3
@@ -37,7 +36,8 @@ restitution = 0.3
 def prepared(tmp_path, grains, name="t", t_end=0.1, L=0.12, H=0.14, depth=0.1, dp=0.01, boundary="dbc",
              wall_loads=False, integrator="symplectic"):
     text = TANK.format(name=name, t_end=t_end, L=L, H=H, depth=depth, dp=dp, boundary=boundary,
-                       wall_loads=str(wall_loads).lower(), integrator=integrator) + grains
+                       wall_loads=str(wall_loads).lower()) + grains
+    text = text.replace("[dem]", f'integrator = "{integrator}"\n[dem]', 1)  # the last key of [sph]
     path = tmp_path / f"{name}.toml"
     path.write_text(text)
     return simulation.prepare(str(path), out=str(tmp_path / f"run-{name}"))

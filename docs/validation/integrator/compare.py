@@ -32,11 +32,10 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from sphidem.run.case_plots import reference  # noqa: E402
-from sphidem.sph import surge_case, surge_front  # noqa: E402
 from sphidem.validation import lobovsky  # noqa: E402
 from sphidem.validation.hydrostatic import still_water_profile  # noqa: E402
 from sphidem.validation.runs import simulate  # noqa: E402
-from sphidem.validation.surge_front import A, T_MAX  # noqa: E402
+from sphidem.validation.surge_front import A, T_MAX, front_history  # noqa: E402
 
 HERE = Path(__file__).parent
 RHO, G, H = 1000.0, 9.81, 0.1
@@ -56,20 +55,8 @@ def still(bc, scheme, runs):
 
 
 def surge(scheme, runs):
-    """T, Z of the front every 10 steps to T = 3, and the steps taken; kept in ``runs``."""
-    path = Path(runs) / f"surge-{scheme}.csv"
-    if not path.exists():
-        s = surge_case(DP_SURGE, a=A, boundary="dbc", integrator=scheme).system
-        scale = np.sqrt(2 * G / A)
-        rows = [(0.0, surge_front(s) / A)]
-        while s.state.t * scale < 3.0:
-            s.step()
-            if s.state.n_steps % 10 == 0:
-                rows.append((s.state.t * scale, surge_front(s) / A))
-        path.parent.mkdir(parents=True, exist_ok=True)
-        np.savetxt(path, rows, delimiter=",", header=f"steps {s.state.n_steps}")
-    d = np.loadtxt(path, delimiter=",")
-    return d[:, 0], d[:, 1], int(path.read_text().split()[2])
+    """T, Z of the front every 10 steps to T = 3 (``sphidem validate surge-front``'s); kept in ``runs``."""
+    return front_history(DP_SURGE, "dbc", Path(runs) / f"surge-{scheme}.csv", integrator=scheme)
 
 
 def case_run(name, scheme, runs, sets=(), dp=None, t_end=None, name_tail=""):
@@ -121,9 +108,9 @@ def main():
     r = reference("martin_moyce_1952_surge_front_n2_2_a2.25in.csv")
     tr, zr = r[r.dtype.names[0]], r[r.dtype.names[1]]
     ax.plot(tr, zr, "ko", mfc="none", label="Martin & Moyce, a = 2.25 in")
-    worst, steps = {}, {}
+    worst = {}
     for scheme in SCHEMES:
-        T, Z, steps[scheme] = surge(scheme, a.runs)
+        T, Z = surge(scheme, a.runs)
         sel = tr <= min(T_MAX, T.max())
         worst[scheme] = float(np.max(abs(np.interp(tr[sel], T, Z) / zr[sel] - 1)))
         ax.plot(T, Z, "-" if scheme == "symplectic" else "--", label=scheme)
@@ -131,8 +118,7 @@ def main():
            xlim=(0, 3.2), ylim=(0.8, 4))
     ax.legend(fontsize=7)
     table += [(f"surge front, DBC: largest |Z/Z_exp − 1| at T ≤ {T_MAX:g}", worst["symplectic"], worst["verlet"],
-               "10 %"),
-              ("surge front: steps to T = 3", steps["symplectic"], steps["verlet"], "")]
+               "10 %")]
 
     # 3. Lobovsky
     rows, probes = {}, {}
@@ -143,7 +129,7 @@ def main():
     for q, r in rows["symplectic"].items():
         if q.startswith(("sensor 1 (3 mm), dbc: first-impact peak p/ρgH, largest sample",
                          "sensor 1 (3 mm), dbc: T of the peak", "gauge H2")):
-            table.append((f"Lobovsky dp = 20 mm: {q}", r.measured, rows["verlet"][q].measured, f"{r.reference} {r.tolerance}"))
+            table.append((f"Lobovsky dp = 20 mm: {q}", r.measured, rows["verlet"][q].measured, f"{r.reference}, tolerance {r.tolerance}"))
     table.append(("Lobovsky: steps to 1 s", probes["symplectic"][1]["steps"], probes["verlet"][1]["steps"], ""))
     ax = axes[2]
     for scheme in SCHEMES:

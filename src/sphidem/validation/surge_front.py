@@ -16,14 +16,15 @@ T_MAX = 2.55  # the experiment's points to here; beyond, the front nears the tan
 TOLERANCE = 0.10
 
 
-def _front_history(dp, boundary, path):
-    """T, Z of the front every 10 steps to T = 3, written to ``path`` (reused when there)."""
+def front_history(dp, boundary, path, **overrides):
+    """T, Z of the front every 10 steps to T = 3, written to ``path`` (reused when there);
+    ``overrides``: other :class:`~sphidem.sph.FluidParameters` (e.g. ``integrator``)."""
     if path.exists():
         d = np.loadtxt(path, delimiter=",")
         return d[:, 0], d[:, 1]
     from ..sph import surge_case, surge_front
 
-    s = surge_case(dp, a=A, boundary=boundary).system
+    s = surge_case(dp, a=A, boundary=boundary, **overrides).system
     scale = np.sqrt(2 * 9.81 / A)
     rows = [(0.0, surge_front(s) / A)]
     while s.state.t * scale < 3.0:
@@ -61,7 +62,7 @@ def _plot(T, Z, boundary, dp, out):
 
 def runner(boundary):
     def run(dp, out, runs, quick=False, threads=None):
-        T, Z = _front_history(dp, boundary, run_dir(runs, dp, quick) / "surge.csv")
+        T, Z = front_history(dp, boundary, run_dir(runs, dp, quick) / "surge.csv")
         _plot(T, Z, boundary, dp, out)
         r = reference("martin_moyce_1952_surge_front_n2_2_a2.25in.csv")
         tr, zr = r[r.dtype.names[0]], r[r.dtype.names[1]]
