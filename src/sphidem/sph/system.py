@@ -124,7 +124,8 @@ class FluidSystem:
 
     A symplectic step is :meth:`begin_step`, :meth:`predictor`, :meth:`corrector` and
     :meth:`end_step`, a Verlet step :meth:`begin_step`, :meth:`verlet_forces`,
-    :meth:`verlet_update` and :meth:`end_step` (:meth:`step` calls them in turn); a coupling calls them itself, moving the bodies' boundary
+    :meth:`verlet_update` and :meth:`end_step` (:meth:`step` calls them in turn); a coupling
+    calls them itself, moving the bodies' boundary
     particles in between (through the backend) and saying so with :meth:`boundary_moved`.
     :meth:`run` is a small loop with per-step callbacks. Host code reads the arrays from
     :attr:`state` (on CUDA a copy, refreshed once per change); it may assign a whole fluid or
@@ -233,8 +234,9 @@ class FluidSystem:
     def verlet_forces(self):
         """Verlet: the forces at n and the time step from them; returns ((acc, dρ/dt, dρ_b/dt), dt)."""
         b = self.backend
-        acc, drho, bdrho, visc = b.forces(*b.current())
-        dt = b.time_step(acc, b.current()[1], visc)
+        state_n = b.current()
+        acc, drho, bdrho, visc = b.forces(*state_n)
+        dt = b.time_step(acc, state_n[1], visc)
         self.check_time_step(dt)
         return (acc, drho, bdrho), dt
 
