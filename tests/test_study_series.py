@@ -13,7 +13,7 @@ import math
 import numpy as np
 import pytest
 
-from sphidem.study.resolution_series import TOLERANCE, headline, load_series, series_table, verdict, write_series
+from sphidem.study.resolution_series import TOLERANCE, grain_radius_mm, headline, load_series, series_table, verdict, write_series
 
 COARSE = ["pack.settle_time=0.03", "output.every=0.002", "probes.every=0.002", "case.t_end=0.004"]
 
@@ -79,6 +79,32 @@ def test_verdict_compares_the_two_finest():
     assert rel == pytest.approx(5.0 / 95.0) and ok is True
     assert verdict({0.02: 100.0})[1] is None
     assert verdict({0.02: 2.0, 0.01: 0.0}) == (1.0, False)
+
+
+def test_a_displacement_near_zero_is_judged_against_the_grain_radius():
+    """The cube pack's Z displacements of the 20 / 12.5 mm series: 0.6 mm against 3e-5 mm is a
+    difference of 2e6 % of the finer value, but 1.7 % of R = 37.5 mm (both hardly moved); 4.6
+    against 0.49 mm is 11 % of R: not converged. A value above R is judged against itself."""
+    rel, ok = verdict({0.02: -0.633, 0.0125: 3.135e-05}, floor=37.5)
+    assert rel == pytest.approx(0.633 / 37.5, rel=1e-3) and ok is True
+    rel, ok = verdict({0.02: 4.598, 0.0125: 0.4862}, floor=37.5)
+    assert rel == pytest.approx(4.1118 / 37.5, rel=1e-3) and ok is False
+    assert verdict({0.02: 317.5, 0.0125: 286.5}, floor=37.5)[0] == pytest.approx(31.0 / 286.5)
+    assert grain_radius_mm() == pytest.approx(37.5)  # the built-in dam-break-grains pack
+
+
+def test_series_judges_displacements_against_the_radius_and_other_units_against_themselves(tmp_path):
+    _fake_run(tmp_path / "a" / "cube", speed=0.25)
+    _fake_run(tmp_path / "b" / "cube", speed=0.25)
+    known = {0.02: {"cube": {"mean_dz_0.3s": 2.0, "fluid_kinetic_energy_1.3s": 2.0}}}
+    rows = {r["quantity"]: r for r in series_table({0.0125: {"cube": tmp_path / "a" / "cube"}}, known, radius_mm=10.0)}
+    dz = rows["mean_dz_0.3s"]  # 2 mm against 0 (the fake top grain rises from 0.2 s on): 20 % of R
+    assert dz["values"][0.0125] == pytest.approx(0.1 * 10.0 / 3)
+    assert dz["relative_difference"] == pytest.approx((2.0 - 1.0 / 3) / 10.0)
+    ke = rows["fluid_kinetic_energy_1.3s"]  # J: against the finer value, however small
+    assert ke["relative_difference"] == pytest.approx(0.0)
+    write_series(tmp_path, {0.0125: {"cube": tmp_path / "a" / "cube"}}, known, radius_mm=10.0)
+    assert "equivalent radius, R = 10 mm" in (tmp_path / "series.md").read_text()
 
 
 def test_series_table_and_files(tmp_path):

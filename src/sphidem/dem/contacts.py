@@ -69,32 +69,43 @@ def node_k(kn, area, per_area):
     return kn * area if per_area else kn
 
 
-@plain
-def node_overlap(a, b, n, x, rot, radius, grain_shape, grain_node_start, node_world, phi_flat, phi_start,
-                 phi_dims, phi_origin, phi_inv_h, slot, tmp_delta, tmp_n):
-    """Overlap δ = φ/|∇φ| (0 if none) of node n of grain b in the level set of grain a, into
-    ``tmp_delta[slot]``, with a's outward normal there into ``tmp_n[slot]`` when δ > 0."""
-    s = grain_shape[a]
-    base = grain_node_start[b]
-    px = node_world[base + n, 0] - x[a, 0]
-    py = node_world[base + n, 1] - x[a, 1]
-    pz = node_world[base + n, 2] - x[a, 2]
-    delta = 0.0
-    if px * px + py * py + pz * pz < radius[a] * radius[a]:
+@plain(options="inline")
+def overlap_at(a, px, py, pz, rot, r2, phi_flat, start, nx, ny, nz, ox, oy, oz, inv_h):
+    """Overlap δ = φ/|∇φ| (0 if none) of the point at p − x_a = (px, py, pz) in the level set
+    of grain a (its bounding radius² ``r2``, its grid ``phi_flat[start:]`` of nx × ny × nz,
+    origin o, 1/spacing ``inv_h``), and a's outward normal there (0 when δ = 0)."""
+    if px * px + py * py + pz * pz < r2:
         # into a's body frame: Rᵀ(p − x_a)
         bx = rot[a, 0, 0] * px + rot[a, 1, 0] * py + rot[a, 2, 0] * pz
         by = rot[a, 0, 1] * px + rot[a, 1, 1] * py + rot[a, 2, 1] * pz
         bz = rot[a, 0, 2] * px + rot[a, 1, 2] * py + rot[a, 2, 2] * pz
-        phi, gx, gy, gz = phi_grad_flat(phi_flat, phi_start[s], phi_dims[s, 0], phi_dims[s, 1], phi_dims[s, 2],
-                                        phi_origin[s, 0], phi_origin[s, 1], phi_origin[s, 2], phi_inv_h[s],
-                                        bx, by, bz)
+        phi, gx, gy, gz = phi_grad_flat(phi_flat, start, nx, ny, nz, ox, oy, oz, inv_h, bx, by, bz)
         if phi > 0.0:
             gl = math.sqrt(gx * gx + gy * gy + gz * gz)
             if gl > 1e-12:
-                delta = phi / gl
                 # outward normal of a in world: −R ∇φ/|∇φ|
-                for c in range(3):
-                    tmp_n[slot, c] = -(rot[a, c, 0] * gx + rot[a, c, 1] * gy + rot[a, c, 2] * gz) / gl
+                return (phi / gl, -(rot[a, 0, 0] * gx + rot[a, 0, 1] * gy + rot[a, 0, 2] * gz) / gl,
+                        -(rot[a, 1, 0] * gx + rot[a, 1, 1] * gy + rot[a, 1, 2] * gz) / gl,
+                        -(rot[a, 2, 0] * gx + rot[a, 2, 1] * gy + rot[a, 2, 2] * gz) / gl)
+    return 0.0, 0.0, 0.0, 0.0
+
+
+@plain
+def node_overlap(a, b, n, x, rot, radius, grain_shape, grain_node_start, node_world, phi_flat, phi_start,
+                 phi_dims, phi_origin, phi_inv_h, slot, tmp_delta, tmp_n):
+    """Overlap δ of node n of grain b in the level set of grain a (:func:`overlap_at`), into
+    ``tmp_delta[slot]``, with a's outward normal there into ``tmp_n[slot]`` when δ > 0 (the
+    device's thread per slot)."""
+    s = grain_shape[a]
+    base = grain_node_start[b]
+    delta, n0, n1, n2 = overlap_at(a, node_world[base + n, 0] - x[a, 0], node_world[base + n, 1] - x[a, 1],
+                                   node_world[base + n, 2] - x[a, 2], rot, radius[a] * radius[a], phi_flat,
+                                   phi_start[s], phi_dims[s, 0], phi_dims[s, 1], phi_dims[s, 2], phi_origin[s, 0],
+                                   phi_origin[s, 1], phi_origin[s, 2], phi_inv_h[s])
+    if delta > 0.0:
+        tmp_n[slot, 0] = n0
+        tmp_n[slot, 1] = n1
+        tmp_n[slot, 2] = n2
     tmp_delta[slot] = delta
 
 
@@ -119,29 +130,22 @@ def pair_slot(k, pairs, hist_start, grain_node_start):
     return lo, j, i, local - nj
 
 
-@plain
-def pair_overlaps(p, pairs, hist_start, x, rot, radius, grain_shape, grain_node_start, node_world, phi_flat,
-                  phi_start, phi_dims, phi_origin, phi_inv_h, tmp_delta, tmp_n):
-    """:func:`node_overlap` for every slot of pair p (the CPU's loop; the device runs a thread
-    per slot, :func:`pair_slot`)."""
-    i = pairs[p, 0]
-    j = pairs[p, 1]
-    nj = grain_node_start[j + 1] - grain_node_start[j]
-    ni = grain_node_start[i + 1] - grain_node_start[i]
-    for n in range(nj):
-        node_overlap(i, j, n, x, rot, radius, grain_shape, grain_node_start, node_world, phi_flat, phi_start,
-                     phi_dims, phi_origin, phi_inv_h, hist_start[p] + n, tmp_delta, tmp_n)
-    for n in range(ni):
-        node_overlap(j, i, n, x, rot, radius, grain_shape, grain_node_start, node_world, phi_flat, phi_start,
-                     phi_dims, phi_origin, phi_inv_h, hist_start[p] + nj + n, tmp_delta, tmp_n)
-
-
-@plain
-def overlap_sums(b, grain_shape, grain_node_start, node_start, node_area, node_world,
+@plain(options="inline")
+def overlap_sums(a, b, x, rot, radius, grain_shape, grain_node_start, node_start, node_area, node_world,
+                 phi_flat, phi_start, phi_dims, phi_origin, phi_inv_h, fresh,
                  slot0, tmp_delta, tmp_n, hist_ft, kn_half, per_area, sign):
-    """Sums over the nodes of grain b in contact (their overlaps in ``tmp_delta`` from slot
-    ``slot0``): (Σk, Σkδ, count, max δ, Σk·p (3), Σk·sign·n (3)), ``sign`` turning the normals
-    into one common direction for the pair; the springs of the nodes not in contact are reset."""
+    """Sums over the nodes of grain b in contact with grain a: (Σk, Σkδ, count, max δ, Σk·p (3),
+    Σk·sign·n (3)), ``sign`` turning the normals into one common direction for the pair; the
+    springs of the nodes not in contact are reset. With ``fresh`` the overlaps are computed here
+    (:func:`overlap_at`) into ``tmp_delta``/``tmp_n`` from slot ``slot0`` (the CPU: one pass over
+    the nodes); without, they are read from there (the device's thread per slot wrote them)."""
+    s = grain_shape[a]
+    start = phi_start[s]
+    nx, ny, nz = phi_dims[s, 0], phi_dims[s, 1], phi_dims[s, 2]
+    ox, oy, oz = phi_origin[s, 0], phi_origin[s, 1], phi_origin[s, 2]
+    inv_h = phi_inv_h[s]
+    r2 = radius[a] * radius[a]
+    xa, ya, za = x[a, 0], x[a, 1], x[a, 2]
     base = grain_node_start[b]
     first = node_start[grain_shape[b]]
     k_sum = kd_sum = dmax = 0.0
@@ -149,7 +153,20 @@ def overlap_sums(b, grain_shape, grain_node_start, node_start, node_area, node_w
     count = 0
     for n in range(grain_node_start[b + 1] - base):
         slot = slot0 + n
-        delta = tmp_delta[slot]
+        if fresh:
+            delta, n0, n1, n2 = overlap_at(a, node_world[base + n, 0] - xa, node_world[base + n, 1] - ya,
+                                           node_world[base + n, 2] - za, rot, r2, phi_flat, start, nx, ny, nz,
+                                           ox, oy, oz, inv_h)
+            tmp_delta[slot] = delta
+            if delta > 0.0:
+                tmp_n[slot, 0] = n0
+                tmp_n[slot, 1] = n1
+                tmp_n[slot, 2] = n2
+        else:
+            delta = tmp_delta[slot]
+            n0, n1, n2 = 0.0, 0.0, 0.0
+            if delta > 0.0:
+                n0, n1, n2 = tmp_n[slot, 0], tmp_n[slot, 1], tmp_n[slot, 2]
         if delta > 0.0:
             k = node_k(kn_half, node_area[first + n], per_area)
             k_sum += k
@@ -159,9 +176,9 @@ def overlap_sums(b, grain_shape, grain_node_start, node_start, node_area, node_w
             cx += k * node_world[base + n, 0]
             cy += k * node_world[base + n, 1]
             cz += k * node_world[base + n, 2]
-            mx += k * sign * tmp_n[slot, 0]
-            my += k * sign * tmp_n[slot, 1]
-            mz += k * sign * tmp_n[slot, 2]
+            mx += k * sign * n0
+            my += k * sign * n1
+            mz += k * sign * n2
         else:
             hist_ft[slot, 0] = 0.0
             hist_ft[slot, 1] = 0.0
@@ -220,24 +237,14 @@ def spring_sums(a, b, x, v, omega, grain_shape, grain_node_start, node_start, no
 
 
 @plain
-def pair_body(p, pairs, hist_start, x, v, omega, rot, mass, radius, grain_shape, grain_node_start,
-              node_start, node_area, node_world, phi_flat, phi_start, phi_dims, phi_origin, phi_inv_h,
-              tmp_delta, tmp_n, hist_ft, kn, kt, per_area, zeta_table, mu, dt,
-              out_force_j, out_torque_i, out_torque_j, out_max_overlap, out_nodes):
-    """Pair p: its nodes' overlaps, then its loads (:func:`pair_loads`)."""
-    pair_overlaps(p, pairs, hist_start, x, rot, radius, grain_shape, grain_node_start, node_world, phi_flat,
-                  phi_start, phi_dims, phi_origin, phi_inv_h, tmp_delta, tmp_n)
-    pair_loads(p, pairs, hist_start, x, v, omega, mass, grain_shape, grain_node_start, node_start, node_area,
-               node_world, tmp_delta, tmp_n, hist_ft, kn, kt, per_area, zeta_table, mu, dt,
-               out_force_j, out_torque_i, out_torque_j, out_max_overlap, out_nodes)
-
-
-@plain
-def pair_loads(p, pairs, hist_start, x, v, omega, mass, grain_shape, grain_node_start, node_start, node_area,
-               node_world, tmp_delta, tmp_n, hist_ft, kn, kt, per_area, zeta_table, mu, dt,
+def pair_body(p, pairs, hist_start, x, v, omega, rot, mass, radius, grain_shape, grain_node_start, node_start,
+              node_area, node_world, phi_flat, phi_start, phi_dims, phi_origin, phi_inv_h, fresh,
+               tmp_delta, tmp_n, hist_ft, kn, kt, per_area, zeta_table, mu, dt,
                out_force_j, out_torque_i, out_torque_j, out_max_overlap, out_nodes):
-    """Pair p's contact from its nodes' overlaps (``tmp_delta``, ``tmp_n``): the springs, the
-    contact's dashpot, the force on j and the torques on i and j."""
+    """Pair p's contact: its nodes' overlaps (computed here with ``fresh``, the CPU's one pass
+    over the nodes; else read from ``tmp_delta``, ``tmp_n``, which the device's thread per slot
+    wrote: :func:`overlap_sums`), the springs, the contact's dashpot, the force on j and the
+    torques on i and j."""
     kn_half = 0.5 * kn
     kt_half = 0.5 * kt
     i = pairs[p, 0]
@@ -245,9 +252,11 @@ def pair_loads(p, pairs, hist_start, x, v, omega, mass, grain_shape, grain_node_
     nj = grain_node_start[j + 1] - grain_node_start[j]
     slot_a = hist_start[p]  # nodes of j in the field of i (normals: force on j)
     slot_b = hist_start[p] + nj  # nodes of i in the field of j (normals: force on i, flipped)
-    sa = overlap_sums(j, grain_shape, grain_node_start, node_start, node_area, node_world,
+    sa = overlap_sums(i, j, x, rot, radius, grain_shape, grain_node_start, node_start, node_area, node_world,
+                      phi_flat, phi_start, phi_dims, phi_origin, phi_inv_h, fresh,
                       slot_a, tmp_delta, tmp_n, hist_ft, kn_half, per_area, 1.0)
-    sb = overlap_sums(i, grain_shape, grain_node_start, node_start, node_area, node_world,
+    sb = overlap_sums(j, i, x, rot, radius, grain_shape, grain_node_start, node_start, node_area, node_world,
+                      phi_flat, phi_start, phi_dims, phi_origin, phi_inv_h, fresh,
                       slot_b, tmp_delta, tmp_n, hist_ft, kn_half, per_area, -1.0)
     for c in range(3):
         out_force_j[p, c] = 0.0
@@ -318,7 +327,7 @@ def pair_forces(pairs, hist_start, x, v, omega, rot, mass, radius, grain_shape, 
     """Contact force on j (force on i = −that) and torques on i and j, for every pair."""
     for p in numba.prange(pairs.shape[0]):
         _pair_body(p, pairs, hist_start, x, v, omega, rot, mass, radius, grain_shape, grain_node_start,
-                   node_start, node_area, node_world, phi_flat, phi_start, phi_dims, phi_origin, phi_inv_h,
+                   node_start, node_area, node_world, phi_flat, phi_start, phi_dims, phi_origin, phi_inv_h, True,
                    tmp_delta, tmp_n, hist_ft, kn, kt, per_area, zeta_table, mu, dt,
                    out_force_j, out_torque_i, out_torque_j, out_max_overlap, out_nodes)
 

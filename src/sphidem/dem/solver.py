@@ -121,6 +121,7 @@ class DemSolver:
         self.wall_overlap = np.zeros(g, REAL)
         self._zeros = np.zeros((g, 3), REAL)
         self.report = StepReport()
+        self._scratch = None
 
     def step(self, state: DemState, dt: float | None = None, external_force=None, external_torque=None) -> DemState:
         """Advance ``state`` in place by one step of ``dt`` (default: the solver's) and return it."""
@@ -135,16 +136,14 @@ class DemSolver:
                                 self.node_world)
         # broad phase and history carried over
         pairs = broad_phase.candidate_pairs(state.x, m.grain_radius)
-        hist_start, hist_ft = contacts.history_for(pairs, state, m.grain_node_start, m.n_grains)
+        if np.array_equal(pairs, state.pairs):
+            # the same candidates (most steps): the springs are updated in place
+            pairs, hist_start, hist_ft = state.pairs, state.hist_start, state.hist_ft
+        else:
+            hist_start, hist_ft = contacts.history_for(pairs, state, m.grain_node_start, m.n_grains)
         n_slots = hist_ft.shape[0]
-        tmp_delta = np.empty(n_slots, REAL)
-        tmp_n = np.empty((n_slots, 3), REAL)
         n_pairs = pairs.shape[0]
-        pf = np.empty((n_pairs, 3), REAL)
-        pti = np.empty((n_pairs, 3), REAL)
-        ptj = np.empty((n_pairs, 3), REAL)
-        pover = np.empty(n_pairs, REAL)
-        pnodes = np.empty(n_pairs, np.int64)
+        tmp_delta, tmp_n, pf, pti, ptj, pover, pnodes = self._buffers(n_slots, n_pairs)
         self._pair_forces(pairs, hist_start, state.x, state.v, state.omega, rot, m.grain_mass, m.grain_radius,
                              m.grain_shape, m.grain_node_start, m.node_start, m.node_area, self.node_world,
                              m.phi_flat, m.phi_start, m.phi_dims, m.phi_origin, m.phi_inv_h,
@@ -168,6 +167,18 @@ class DemSolver:
             max_overlap=float(max(pover.max(initial=0.0), self.wall_overlap.max(initial=0.0))),
             contact_nodes=int(pnodes.sum()), pairs=int(n_pairs))
         return state
+
+    def _buffers(self, n_slots, n_pairs):
+        """The step's scratch arrays, kept between steps (grown when the pair list needs more):
+        the overlaps and normals per slot, and per pair the force on j, the torques on i and j,
+        the largest overlap and the nodes in contact."""
+        b = self._scratch
+        if b is None or b[0].shape[0] < n_slots or b[2].shape[0] < n_pairs:
+            ns, npairs = n_slots + n_slots // 4, n_pairs + n_pairs // 4
+            b = self._scratch = (np.empty(ns, REAL), np.empty((ns, 3), REAL), np.empty((npairs, 3), REAL),
+                                 np.empty((npairs, 3), REAL), np.empty((npairs, 3), REAL), np.empty(npairs, REAL),
+                                 np.empty(npairs, np.int64))
+        return b[0][:n_slots], b[1][:n_slots], *(a[:n_pairs] for a in b[2:])
 
     def overlaps(self, state: DemState):
         """Contacts of ``state`` without moving it: (pairs (P, 2), max overlap per pair (P,),

@@ -3,7 +3,12 @@ has converged.
 
 Converged means the two finest resolutions that reached the quantity's time differ by less than
 :data:`TOLERANCE` of the finer one's value, |q(dp₁) − q(dp₂)| / |q(dp₁)| < 10 % (dp₁ < dp₂). A
-quantity measured at one resolution only has no verdict.
+displacement is compared against at least the grains' equivalent radius R,
+|Δ| / max(|q(dp₁)|, R) < 10 %: a pack that barely moves vertically has a Z displacement of a
+fraction of a millimetre, and its difference from the next resolution, relative to that, says
+nothing about convergence (2 000 000 % for 0.6 mm against 3e-5 mm); a tenth of R (3.75 mm for the
+paper's grains) is a length the pack's arrangement resolves. A quantity measured at one
+resolution only has no verdict.
 """
 
 from __future__ import annotations
@@ -32,7 +37,19 @@ QUANTITIES = (
     ("top_grain_dz_1.3s", "top grain's Z travel at 1.3 s", "mm"),
     ("top_grain_peak_z", "top grain's highest rise", "mm"),
 )
-"""(key, description, unit) of each headline quantity"""
+"""(key, description, unit) of each headline quantity; those in mm are displacements, judged
+against at least the grains' equivalent radius (:func:`verdict`)"""
+
+
+def grain_radius_mm(run_dir: Path | None = None) -> float:
+    """The pack's equivalent radius R (mm): of the run's ``case.toml``, or of the built-in
+    ``dam-break-grains`` case without one."""
+    from ..case import loader
+
+    own = Path(run_dir) / "case.toml" if run_dir is not None else None
+    spec = str(own) if own is not None and own.exists() else "dam-break-grains"
+    case, _, _ = loader.load_case(spec)
+    return 1e3 * float(case.pack.equivalent_radius)
 
 
 def dp_label(dp: float) -> str:
@@ -67,17 +84,18 @@ def headline(run_dir: Path) -> dict:
     return q
 
 
-def verdict(values: dict[float, float]) -> tuple[float, bool | None]:
-    """(relative difference of the two finest finite values, converged?) of {dp: value}.
+def verdict(values: dict[float, float], floor: float = 0.0) -> tuple[float, bool | None]:
+    """(relative difference of the two finest finite values, converged?) of {dp: value}:
+    |q(dp₁) − q(dp₂)| / max(|q(dp₁)|, ``floor``).
 
-    (NaN, None) with fewer than two resolutions; a finer value of exactly 0 compares the
-    difference against the coarser one's magnitude instead.
+    (NaN, None) with fewer than two resolutions; a finer value of exactly 0 (and no floor)
+    compares the difference against the coarser one's magnitude instead.
     """
     finite = sorted((dp, v) for dp, v in values.items() if np.isfinite(v))
     if len(finite) < 2:
         return float("nan"), None
     (_, fine), (_, coarse) = finite[0], finite[1]
-    scale = abs(fine) if fine != 0 else abs(coarse)
+    scale = max(abs(fine), floor) if (fine != 0 or floor > 0) else abs(coarse)
     rel = abs(fine - coarse) / scale if scale > 0 else 0.0
     return float(rel), bool(rel < TOLERANCE)
 
@@ -92,10 +110,15 @@ def load_series(path: Path) -> dict[float, dict[str, dict[str, float]]]:
     return known
 
 
-def series_table(runs: dict[float, dict[str, Path]], known=None) -> list[dict]:
+def series_table(runs: dict[float, dict[str, Path]], known=None, radius_mm: float | None = None) -> list[dict]:
     """Rows {shape, quantity, description, unit, values {dp: v}, relative_difference, converged}
     from {dp: {shape: run directory}}, and ``known`` {dp: {shape: {quantity: value}}}
-    (:func:`load_series`) for the runs not given as directories."""
+    (:func:`load_series`) for the runs not given as directories. Displacements are judged
+    against at least ``radius_mm`` (default: :func:`grain_radius_mm` of the first run, or of the
+    built-in case)."""
+    if radius_mm is None:
+        first = next((d for by_shape in runs.values() for d in by_shape.values()), None)
+        radius_mm = grain_radius_mm(first)
     heads = {dp: dict(by_shape) for dp, by_shape in (known or {}).items()}
     for dp, by_shape in runs.items():
         heads.setdefault(dp, {}).update({s: headline(d) for s, d in by_shape.items()})
@@ -104,7 +127,7 @@ def series_table(runs: dict[float, dict[str, Path]], known=None) -> list[dict]:
     for shape in shapes:
         for key, desc, unit in QUANTITIES:
             values = {dp: heads[dp][shape].get(key, float("nan")) for dp in sorted(heads) if shape in heads[dp]}
-            rel, ok = verdict(values)
+            rel, ok = verdict(values, radius_mm if unit == "mm" else 0.0)
             rows.append({"shape": shape, "quantity": key, "description": desc, "unit": unit, "values": values,
                          "relative_difference": rel, "converged": ok})
     return rows
@@ -114,11 +137,14 @@ def _word(ok) -> str:
     return {True: "converged", False: "not converged", None: "one resolution"}[ok]
 
 
-def write_series(out: Path, runs: dict[float, dict[str, Path]], known=None) -> list[dict]:
+def write_series(out: Path, runs: dict[float, dict[str, Path]], known=None, radius_mm: float | None = None) -> list[dict]:
     """``series.csv``, ``series.md``, ``series.json`` and ``series.png`` in ``out``; the rows
-    (``known``: see :func:`series_table`)."""
+    (``known``, ``radius_mm``: see :func:`series_table`)."""
     out = Path(out)
-    rows = series_table(runs, known)
+    if radius_mm is None:
+        first = next((d for by_shape in runs.values() for d in by_shape.values()), None)
+        radius_mm = grain_radius_mm(first)
+    rows = series_table(runs, known, radius_mm)
     dps = sorted(set(runs) | set(known or {}), reverse=True)  # coarse to fine, left to right
     with open(out / "series.csv", "w", newline="") as fh:
         w = csv.writer(fh)
@@ -138,7 +164,8 @@ def write_series(out: Path, runs: dict[float, dict[str, Path]], known=None) -> l
     n_conv = sum(r["converged"] is True for r in rows)
     n_judged = sum(r["converged"] is not None for r in rows)
     lines += ["", f"{n_conv} of {n_judged} quantities converged (the two finest dp within "
-              f"{100 * TOLERANCE:g} % of the finer value)."]
+              f"{100 * TOLERANCE:g} % of the finer value; displacements (mm) within {100 * TOLERANCE:g} % of the "
+              f"larger of the finer value and the grains' equivalent radius, R = {radius_mm:.4g} mm)."]
     (out / "series.md").write_text("\n".join(lines) + "\n")
     (out / "series.json").write_text(json.dumps(
         [{**r, "values": {f"{dp:g}": v for dp, v in r["values"].items()}} for r in rows], indent=1, default=float))
@@ -172,11 +199,11 @@ def _plot(path, rows, dps):
     for ax in list(axes.flat)[n:]:
         ax.axis("off")
     fig.suptitle(f"dam break into a pack: headline quantities against dp (converged: the two finest within "
-                 f"{100 * TOLERANCE:g} %)", fontsize=10)
+                 f"{100 * TOLERANCE:g} %; displacements: of at least the grains' radius)", fontsize=10)
     fig.tight_layout()
     fig.savefig(path, dpi=100)
     plt.close(fig)
 
 
-__all__ = ["QUANTITIES", "TOLERANCE", "dp_label", "headline", "load_series", "series_table", "verdict",
+__all__ = ["QUANTITIES", "TOLERANCE", "dp_label", "grain_radius_mm", "headline", "load_series", "series_table", "verdict",
            "write_series"]

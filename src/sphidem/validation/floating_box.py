@@ -27,6 +27,6 @@ def run(dp, out, runs, quick=False, threads=None):
 
 
 CASE = ValidationCase(
-    name="floating-box", folder="floating_box", what="flat box of 600 kg/m³ released at half its draft, mDBC, 1 s",
+    name="floating-box", folder="floating_box", what="flat box of 600 kg/m³ released at half its draft, mDBC, Verlet, 1 s",
     reference="Archimedes; heave period 2π√(d/g) to the added-mass period", dp=0.01, quick_dp=0.01,
     seconds=253, quick_seconds=253, run=run)

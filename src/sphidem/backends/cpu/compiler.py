@@ -6,7 +6,8 @@ import numpy as np
 from ...precision import JIT, JIT_PAIRS, JIT_PAIRS_PARALLEL, JIT_STRICT
 from ..compile import Compiler
 
-OPTIONS = {"scalar": JIT, "pairs": JIT_PAIRS, "pairs-parallel": JIT_PAIRS_PARALLEL, "strict": JIT_STRICT}
+OPTIONS = {"scalar": JIT, "pairs": JIT_PAIRS, "pairs-parallel": JIT_PAIRS_PARALLEL, "strict": JIT_STRICT,
+           "inline": dict(JIT, inline="always")}
 
 
 def _jit(fn, options):

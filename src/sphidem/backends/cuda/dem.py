@@ -34,7 +34,7 @@ _rotation_body = gpu(rigid_motion.rotation_body)
 _node_positions_body = gpu(contacts.node_positions_body)
 _pair_slot = gpu(contacts.pair_slot)
 _node_overlap = gpu(contacts.node_overlap)
-_pair_loads = gpu(contacts.pair_loads)
+_pair_body = gpu(contacts.pair_body)
 _wall_body = gpu(contacts.wall_body)
 _gather_body = gpu(contacts.gather_body)
 _loads_body = gpu(damping.grain_loads_body)
@@ -72,14 +72,17 @@ def slot_overlaps(pairs, hist_start, x, rot, radius, grain_shape, grain_node_sta
 
 
 @cuda.jit
-def pair_forces(pairs, hist_start, x, v, omega, mass, grain_shape, grain_node_start, node_start, node_area,
-                node_world, tmp_delta, tmp_n, hist_ft, kn, kt, per_area, zeta_table, mu, dt,
+def pair_forces(pairs, hist_start, x, v, omega, rot, mass, radius, grain_shape, grain_node_start, node_start,
+                node_area, node_world, phi_flat, phi_start, phi_dims, phi_origin, phi_inv_h,
+                tmp_delta, tmp_n, hist_ft, kn, kt, per_area, zeta_table, mu, dt,
                 out_force_j, out_torque_i, out_torque_j, out_max_overlap, out_nodes):
-    """One thread per pair: the sums over its nodes in node order, springs and dashpot."""
+    """One thread per pair: the sums over its nodes in node order (their overlaps from
+    :func:`slot_overlaps`), springs and dashpot."""
     p = cuda.grid(1)
     if p < pairs.shape[0]:
-        _pair_loads(p, pairs, hist_start, x, v, omega, mass, grain_shape, grain_node_start, node_start,
-                    node_area, node_world, tmp_delta, tmp_n, hist_ft, kn, kt, per_area, zeta_table, mu, dt,
+        _pair_body(p, pairs, hist_start, x, v, omega, rot, mass, radius, grain_shape, grain_node_start,
+                    node_start, node_area, node_world, phi_flat, phi_start, phi_dims, phi_origin, phi_inv_h,
+                    False, tmp_delta, tmp_n, hist_ft, kn, kt, per_area, zeta_table, mu, dt,
                     out_force_j, out_torque_i, out_torque_j, out_max_overlap, out_nodes)
 
 
@@ -259,9 +262,10 @@ class CudaDemSolver(DemSolver):
                     d["grain_node_start"], b["node_world"], d["phi_flat"], d["phi_start"], d["phi_dims"],
                     d["phi_origin"], d["phi_inv_h"], pd["tmp_delta"], pd["tmp_n"])
                 pair_forces[blocks(n_pairs), THREADS](
-                    pd["pairs"], pd["hist_start"], pose["x"], pose["v"], pose["omega"], d["mass"], d["grain_shape"],
-                    d["grain_node_start"], d["node_start"], d["node_area"], b["node_world"], pd["tmp_delta"],
-                    pd["tmp_n"], state.d_hist_ft, p.kn, p.kt, bool(p.per_area), d["zeta"], p.friction, dt,
+                    pd["pairs"], pd["hist_start"], pose["x"], pose["v"], pose["omega"], b["rot"], d["mass"],
+                    d["radius"], d["grain_shape"], d["grain_node_start"], d["node_start"], d["node_area"],
+                    b["node_world"], d["phi_flat"], d["phi_start"], d["phi_dims"], d["phi_origin"], d["phi_inv_h"],
+                    pd["tmp_delta"], pd["tmp_n"], state.d_hist_ft, p.kn, p.kt, bool(p.per_area), d["zeta"], p.friction, dt,
                     pd["pf"], pd["pti"], pd["ptj"], pd["pover"], pd["pnodes"])
             wall_forces[bg, THREADS](pose["x"], pose["v"], pose["omega"], d["mass"], d["grain_shape"],
                                      d["grain_node_start"], d["node_start"], d["node_area"], b["node_world"],
