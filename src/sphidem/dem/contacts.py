@@ -239,8 +239,8 @@ def spring_sums(a, b, x, v, omega, grain_shape, grain_node_start, node_start, no
 @plain
 def pair_body(p, pairs, hist_start, x, v, omega, rot, mass, radius, grain_shape, grain_node_start, node_start,
               node_area, node_world, phi_flat, phi_start, phi_dims, phi_origin, phi_inv_h, fresh,
-               tmp_delta, tmp_n, hist_ft, kn, kt, per_area, zeta_table, mu, dt,
-               out_force_j, out_torque_i, out_torque_j, out_max_overlap, out_nodes):
+              tmp_delta, tmp_n, hist_ft, kn, kt, per_area, zeta_table, mu, dt,
+              out_force_j, out_torque_i, out_torque_j, out_max_overlap, out_nodes):
     """Pair p's contact: its nodes' overlaps (computed here with ``fresh``, the CPU's one pass
     over the nodes; else read from ``tmp_delta``, ``tmp_n``, which the device's thread per slot
     wrote: :func:`overlap_sums`), the springs, the contact's dashpot, the force on j and the

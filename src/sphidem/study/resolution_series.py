@@ -84,6 +84,12 @@ def headline(run_dir: Path) -> dict:
     return q
 
 
+def _radius_of(runs: dict[float, dict[str, Path]]) -> float:
+    """:func:`grain_radius_mm` of the first run directory in {dp: {shape: run}} (the built-in
+    case's when there is none)."""
+    return grain_radius_mm(next((d for by_shape in runs.values() for d in by_shape.values()), None))
+
+
 def verdict(values: dict[float, float], floor: float = 0.0) -> tuple[float, bool | None]:
     """(relative difference of the two finest finite values, converged?) of {dp: value}:
     |q(dp₁) − q(dp₂)| / max(|q(dp₁)|, ``floor``).
@@ -117,8 +123,7 @@ def series_table(runs: dict[float, dict[str, Path]], known=None, radius_mm: floa
     against at least ``radius_mm`` (default: :func:`grain_radius_mm` of the first run, or of the
     built-in case)."""
     if radius_mm is None:
-        first = next((d for by_shape in runs.values() for d in by_shape.values()), None)
-        radius_mm = grain_radius_mm(first)
+        radius_mm = _radius_of(runs)
     heads = {dp: dict(by_shape) for dp, by_shape in (known or {}).items()}
     for dp, by_shape in runs.items():
         heads.setdefault(dp, {}).update({s: headline(d) for s, d in by_shape.items()})
@@ -142,8 +147,7 @@ def write_series(out: Path, runs: dict[float, dict[str, Path]], known=None, radi
     (``known``, ``radius_mm``: see :func:`series_table`)."""
     out = Path(out)
     if radius_mm is None:
-        first = next((d for by_shape in runs.values() for d in by_shape.values()), None)
-        radius_mm = grain_radius_mm(first)
+        radius_mm = _radius_of(runs)
     rows = series_table(runs, known, radius_mm)
     dps = sorted(set(runs) | set(known or {}), reverse=True)  # coarse to fine, left to right
     with open(out / "series.csv", "w", newline="") as fh:

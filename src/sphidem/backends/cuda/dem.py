@@ -81,9 +81,9 @@ def pair_forces(pairs, hist_start, x, v, omega, rot, mass, radius, grain_shape, 
     p = cuda.grid(1)
     if p < pairs.shape[0]:
         _pair_body(p, pairs, hist_start, x, v, omega, rot, mass, radius, grain_shape, grain_node_start,
-                    node_start, node_area, node_world, phi_flat, phi_start, phi_dims, phi_origin, phi_inv_h,
-                    False, tmp_delta, tmp_n, hist_ft, kn, kt, per_area, zeta_table, mu, dt,
-                    out_force_j, out_torque_i, out_torque_j, out_max_overlap, out_nodes)
+                   node_start, node_area, node_world, phi_flat, phi_start, phi_dims, phi_origin, phi_inv_h,
+                   False, tmp_delta, tmp_n, hist_ft, kn, kt, per_area, zeta_table, mu, dt,
+                   out_force_j, out_torque_i, out_torque_j, out_max_overlap, out_nodes)
 
 
 @cuda.jit
