@@ -29,8 +29,8 @@ import textwrap
 import types
 
 PLAIN_TAG = "_sphidem_plain"
-"""Attribute that marks a plain function; its value names the CPU option set ("pairs" or
-"scalar", :mod:`sphidem.precision`)."""
+"""Attribute that marks a plain function; its value names the CPU option set (see
+:func:`plain`)."""
 
 
 def plain(fn=None, *, options="scalar"):
@@ -39,7 +39,16 @@ def plain(fn=None, *, options="scalar"):
     ``options``: the CPU option set, "pairs" (the SPH pair loops and what they inline: NumPy's
     error model, :data:`sphidem.precision.JIT_PAIRS`), "pairs-parallel" (their ``prange``
     loops, CPU only), "strict" (IEEE arithmetic, no fastmath: :data:`~sphidem.precision.JIT_STRICT`),
-    "kernel" (a CUDA kernel, GPU only) or "scalar" (:data:`~sphidem.precision.JIT`).
+    "kernel" (a CUDA kernel, GPU only) or "scalar" (:data:`~sphidem.precision.JIT`);
+    "inline" and "pairs-inline": "scalar" and "pairs", inlined into each caller by numba.
+
+    Mark "inline" a per-element body that a loop calls once per particle, node or grain: on the
+    CPU a call that LLVM leaves as a call costs more than a short body's work, 200 ns for the
+    impermeability's grain lookup (17 arguments, 12 of them arrays, each passed as its 7-11
+    fields) against 12 ns inlined (docs/performance.md, 2026-12-25, fourth session). A body
+    called with more than 30 arguments cannot be inlined (CPython passes such a call as
+    ``f(*args)``, which numba's inliner refuses): the fluid pass's and the DEM pair's bodies
+    keep their call, small beside their work. CUDA inlines device functions itself.
     """
     def mark(f):
         setattr(f, PLAIN_TAG, options)

@@ -102,7 +102,7 @@ def sample_shell(shape: GrainShape, dp: float, n_layers: int, centre=None, rot=N
                           np.ascontiguousarray(ghost, REAL))
 
 
-@plain
+@plain(options="inline")
 def place_body(k, order, grain, body_x, body_n, body_g, gx, rot, gv, gw, out_x, out_v, out_n, out_g):
     """Grain particle k: world position, velocity, normal and ghost into entry ``order[k]``."""
     p = order[k]

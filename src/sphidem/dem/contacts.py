@@ -41,7 +41,7 @@ from ..precision import JIT, JIT_PARALLEL, REAL
 from .restitution import zeta_at
 
 
-@plain
+@plain(options="inline")
 def node_positions_body(g, x, rot, grain_shape, grain_node_start, node_start, nodes, out):
         s = grain_shape[g]
         first = node_start[s]
@@ -332,7 +332,7 @@ def pair_forces(pairs, hist_start, x, v, omega, rot, mass, radius, grain_shape, 
                    out_force_j, out_torque_i, out_torque_j, out_max_overlap, out_nodes)
 
 
-@plain
+@plain(options="inline")
 def wall_body(g, x, v, omega, mass, grain_shape, grain_node_start, node_start, node_area, node_world,
                wall_point, wall_normal, wall_ft, kn, kt, per_area, zeta_table, mu, dt, fixed,
                out_force, out_torque, out_max_overlap):
@@ -415,7 +415,7 @@ def wall_forces(x, v, omega, mass, grain_shape, grain_node_start, node_start, no
                    out_force, out_torque, out_max_overlap)
 
 
-@plain
+@plain(options="inline")
 def gather_body(g, pairs, by_i_start, by_j_start, by_j, pair_force_j, pair_torque_i, pair_torque_j,
            wall_force, wall_torque, out_force, out_torque):
         fx = wall_force[g, 0]

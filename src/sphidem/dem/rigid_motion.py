@@ -26,7 +26,7 @@ import numpy as np
 
 from ..backends.compile import plain
 from ..backends.cpu.compiler import cpu
-from ..precision import JIT_PARALLEL
+from ..precision import JIT, JIT_PARALLEL
 
 
 @plain
@@ -86,7 +86,7 @@ def angular_velocity(q, lx, ly, lz, i1, i2, i3):
             r[6] * bx + r[7] * by + r[8] * bz)
 
 
-@plain
+@plain(options="inline")
 def integrate_body(g, x, v, q, L, omega, force, torque, mass, inertia, fixed, dt):
         if fixed[g]:
             return
@@ -102,7 +102,7 @@ def integrate_body(g, x, v, q, L, omega, force, torque, mass, inertia, fixed, dt
         omega[g, 2] = wz
 
 
-@plain
+@plain(options="inline")
 def rotation_body(g, q, rot):
     """``rot[g]``: the body→world matrix of grain g's quaternion."""
     r = quat_to_matrix(q[g, 0], q[g, 1], q[g, 2], q[g, 3])
@@ -132,20 +132,21 @@ def update_omega(q, L, inertia, omega):
         omega[g, 2] = wz
 
 
+_rotation_body = cpu(rotation_body)
+
+
+@numba.njit(**JIT)
+def _rotations(q, rot):
+    for g in range(q.shape[0]):
+        _rotation_body(g, q, rot)
+
+
 def rotation_matrices(q: np.ndarray) -> np.ndarray:
     """(G, 3, 3) body→world matrices of quaternions (G, 4)."""
-    w, x, y, z = q[:, 0], q[:, 1], q[:, 2], q[:, 3]
-    r = np.empty((len(q), 3, 3))
-    r[:, 0, 0] = 1 - 2 * (y * y + z * z)
-    r[:, 0, 1] = 2 * (x * y - w * z)
-    r[:, 0, 2] = 2 * (x * z + w * y)
-    r[:, 1, 0] = 2 * (x * y + w * z)
-    r[:, 1, 1] = 1 - 2 * (x * x + z * z)
-    r[:, 1, 2] = 2 * (y * z - w * x)
-    r[:, 2, 0] = 2 * (x * z - w * y)
-    r[:, 2, 1] = 2 * (y * z + w * x)
-    r[:, 2, 2] = 1 - 2 * (x * x + y * y)
-    return r
+    q = np.ascontiguousarray(q, dtype=np.float64)
+    rot = np.empty((q.shape[0], 3, 3))
+    _rotations(q, rot)
+    return rot
 
 
 def quat_from_matrix(r: np.ndarray) -> np.ndarray:

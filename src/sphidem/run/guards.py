@@ -47,7 +47,7 @@ def check_state(state, solver, case) -> None:
                           "is too large or the stiffness too low for these speeds")
 
 
-@plain
+@plain(options="inline")
 def outlier_body(i, x, rho, lo, hi, size, open_top, tol, rho_lo, rho_hi, out, dense):
     """Particle i: ``out[i]`` (left the domain [lo, hi] or more than ``tol`` behind a tank wall,
     see :func:`through_walls`), ``dense[i]`` (density out of [rho_lo, rho_hi]); returns whether

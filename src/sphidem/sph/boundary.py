@@ -157,7 +157,7 @@ def tank_walls(size, dp, n_layers, body=FIXED_WALL):
 # mDBC density at the boundary particles
 
 
-@plain(options="pairs")
+@plain(options="pairs-inline")
 def mdbc_body(b, bx, bghost, fcol, fmass, origin, inv_cell, dims, f_start,
               h, a_d, rho0, det_limit, gx, gy, gz, c0, reached_only, brho, bwet):
     """mDBC density ``brho[b]`` and wet flag ``bwet[b]`` of boundary particle b from the fluid
@@ -292,7 +292,7 @@ def mdbc_density_parallel(bx, bghost, fx, frho, fmass, origin, inv_cell, dims, f
 # fluid → boundary: the acceleration each boundary particle receives
 
 
-@plain(options="pairs")
+@plain(options="pairs-inline")
 def boundary_body(b, bx, bv, brho, bp, bwet, p_wet, fcol, fmass,
                   origin, inv_cell, dims, f_start, h, a_d, eta2, alpha, c0, nu, bacc):
     """The acceleration ``bacc[b]`` that its fluid neighbours give boundary particle b."""
@@ -372,7 +372,7 @@ def boundary_body(b, bx, bv, brho, bp, bwet, p_wet, fcol, fmass,
     bacc[b, 2] = az
 
 
-@plain(options="pairs")
+@plain(options="pairs-inline")
 def dbc_rate_body(b, bx, bv, brho, fcol, fmass, origin, inv_cell, dims, f_start, h, a_d, out):
     """DBC density rate dρ_b/dt = ρ_b Σ_f (m_f/ρ_f) v_bf·∇_bW_bf of boundary particle b, by a
     gather over its fluid neighbours (the CUDA backend's; the CPU takes the same terms from the

@@ -19,7 +19,7 @@ WIDTH = 8
 """Columns: x, y, z (0-2), vx, vy, vz (3-5), ρ (6), P (7)."""
 
 
-@plain
+@plain(options="inline")
 def pack_body(k, x, v, rho, p, order, out):
     """Column entry k: the state of particle ``order[k]``."""
     j = order[k]

@@ -52,7 +52,7 @@ net impulse the grains received, −Σ m Δv (N·s, x y z); and the particles mo
 lens to its rim (:func:`lens_exit`): particle-steps, the distance Σ s and the longest s (m)."""
 
 
-@plain
+@plain(options="inline")
 def tank_plane_body(i, x, v, size, open_top, margin, depth, dv):
     """Particle i of :func:`tank_planes`."""
     top = size[2]
@@ -116,7 +116,7 @@ class GrainBins:
         self.start = np.searchsorted(flat[self.order], np.arange(ncell + 1)).astype(np.int64)
 
 
-@plain
+@plain(options="inline")
 def _deepest_grains(px, py, pz, gx, rot, shape_of, radius, phi_flat, phi_start, phi_dims, phi_origin,
                     phi_inv_h, bins_lo, inv_cell, bins_dims, bins_start, bins_order):
     """The two grains the point lies deepest inside (φ > 0): (k1, d1, n1x, n1y, n1z, k2, d2, n2x,
@@ -164,7 +164,7 @@ def _deepest_grains(px, py, pz, gx, rot, shape_of, radius, phi_flat, phi_start, 
     return k1, d1, n1x, n1y, n1z, k2, d2, n2x, n2y, n2z
 
 
-@plain
+@plain(options="inline")
 def _deepest_plane(px, py, pz, size, open_top):
     """The tank plane the point lies deepest behind: (depth (m), n into the tank); depth 0 if none."""
     sides = (not open_top) or pz <= size[2]
@@ -289,7 +289,7 @@ def _approach(k, nx, ny, nz, wx, wy, wz, p, v, gx, gv, gw):
     return nx, ny, nz, (v[0] - sx) * nx + (v[1] - sy) * ny + (v[2] - sz) * nz
 
 
-@plain
+@plain(options="inline")
 def solid_surface_body(i, x, v, gx, gv, gw, rot, shape_of, radius, phi_flat, phi_start, phi_dims,
                        phi_origin, phi_inv_h, bins_lo, bins_cell, bins_dims, bins_start, bins_order,
                        walls, size, open_top, margin, max_step, depth, who, dv, wall_depth, wall_dv, slide):

@@ -58,7 +58,7 @@ def time_step_from_maxima(h, cfl, c0, a2, v2, viscmax):
     return cfl * min(dt_f, dt_cv)
 
 
-@plain
+@plain(options="inline")
 def predictor_body(i, x0, v0, rho_n, acc, drho, half, x, v, rho):
     """Particle i: r = r^n + ½dt v^n, v = v^n + ½dt a^n, ρ = ρ^n + ½dt (dρ/dt)^n (``half`` = ½dt)."""
     for a in range(3):
@@ -67,7 +67,7 @@ def predictor_body(i, x0, v0, rho_n, acc, drho, half, x, v, rho):
     rho[i] = rho_n[i] + half * drho[i]
 
 
-@plain
+@plain(options="inline")
 def corrector_body(i, x0, v0, rho_n, acc, drho, dt, x, v, rho):
     """Particle i: v^{n+1} = v^n + dt a, r^{n+1} = r^n + dt (v^n + v^{n+1})/2,
     ρ^{n+1} = ρ^n (2 − ε)/(2 + ε) with ε = −(dρ/dt)/ρ · dt (``rho`` holds ρ^{n+½} on entry)."""
@@ -79,20 +79,20 @@ def corrector_body(i, x0, v0, rho_n, acc, drho, dt, x, v, rho):
         v[i, a] = v1
 
 
-@plain
+@plain(options="inline")
 def wall_predictor_body(b, brho_n, bdrho, half, rho0, brho):
     """DBC boundary particle b: ρ_b = max(ρ_b^n + ½dt (dρ_b/dt)^n, ρ0)."""
     brho[b] = max(brho_n[b] + half * bdrho[b], rho0)
 
 
-@plain
+@plain(options="inline")
 def wall_corrector_body(b, brho_n, bdrho, dt, rho0, brho):
     """DBC boundary particle b: ρ_b = max(ρ_b^n (2 − ε)/(2 + ε), ρ0), ε = −(dρ_b/dt)/ρ_b · dt."""
     beps = -(bdrho[b] / brho[b]) * dt
     brho[b] = max(brho_n[b] * (2.0 - beps) / (2.0 + beps), rho0)
 
 
-@plain
+@plain(options="inline")
 def verlet_body(i, v_prev, rho_prev, acc, drho, dt, euler, x, v, rho):
     """Particle i, forces at n: r^{n+1} = r^n + dt v^n + ½dt² a^n; v^{n+1} = v^{n−1} + 2dt a^n and
     ρ^{n+1} = ρ^{n−1} + 2dt (dρ/dt)^n, or from v^n, ρ^n over dt when ``euler``; ``v_prev`` and
@@ -114,7 +114,7 @@ def verlet_body(i, v_prev, rho_prev, acc, drho, dt, euler, x, v, rho):
     rho_prev[i] = rn
 
 
-@plain
+@plain(options="inline")
 def wall_verlet_body(b, brho_prev, bdrho, dt, euler, rho0, brho):
     """DBC boundary particle b: ρ_b^{n+1} = max(ρ_b^{n−1} + 2dt (dρ_b/dt)^n, ρ0), or from ρ_b^n over
     dt when ``euler``; ``brho_prev`` receives ρ_b^n."""
@@ -127,7 +127,7 @@ def wall_verlet_body(b, brho_prev, bdrho, dt, euler, rho0, brho):
     brho_prev[b] = rn
 
 
-@plain
+@plain(options="inline")
 def velocity_change_body(i, v_before, v, v_prev):
     """Particle i: a velocity change made between steps (a wall or grain putting it back) given
     to v^{n−1} as well, v_prev += v − v_before, so the next leapfrog step keeps it."""

@@ -7,7 +7,7 @@ from ...precision import JIT, JIT_PAIRS, JIT_PAIRS_PARALLEL, JIT_STRICT
 from ..compile import Compiler
 
 OPTIONS = {"scalar": JIT, "pairs": JIT_PAIRS, "pairs-parallel": JIT_PAIRS_PARALLEL, "strict": JIT_STRICT,
-           "inline": dict(JIT, inline="always")}
+           "inline": dict(JIT, inline="always"), "pairs-inline": dict(JIT_PAIRS, inline="always")}
 
 
 def _jit(fn, options):
